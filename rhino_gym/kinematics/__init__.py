@@ -1,0 +1,28 @@
+"""Kinematics of the Rhino XR-3: coupling, DH forward kinematics, closed-form inverse.
+
+Units: cm and radians; counts at the controller. All functions take batches
+over leading axes.
+"""
+from rhino_gym.kinematics.coupling import (
+    counts_to_joint,
+    counts_to_motor,
+    joint_to_counts,
+    joint_to_motor,
+    motor_to_counts,
+    motor_to_joint,
+)
+from rhino_gym.kinematics.forward import dh_matrices, link_frames, tool_configuration, tool_pose
+from rhino_gym.kinematics.inverse import (
+    Status,
+    Unreachable,
+    inverse_kinematics,
+    inverse_kinematics_batch,
+    reachable,
+)
+
+__all__ = [
+    "counts_to_joint", "counts_to_motor", "joint_to_counts", "joint_to_motor",
+    "motor_to_counts", "motor_to_joint", "dh_matrices", "link_frames", "tool_configuration",
+    "tool_pose", "Status", "Unreachable", "inverse_kinematics", "inverse_kinematics_batch",
+    "reachable",
+]
