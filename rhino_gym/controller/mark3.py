@@ -1,0 +1,231 @@
+"""The Mark III controller: eight channels with 8-bit error counters, lines, ports.
+
+Pure Python: no physics and no I/O. The sim calls `process(dt, deltas)` each
+physics substep with the encoder counts each motor moved, and reads `drive()`
+to power the motors; the env and the transports call `execute(command)`.
+
+Documented choices (DESIGN.md leaves them to the project):
+
+* A move that would take a counter outside -128..127 is refused whole: the
+  counter keeps its value and an "overflow" event is reported. (The real
+  counter would wrap and drive the motor the wrong way.)
+* A joint pushed so far that its counter would pass -128..127 saturates the
+  counter at the bound and reports "overflow"; the excess counts are lost.
+* A question whose error exceeds 95 answers 127 (32 + 95), the largest byte the
+  controller may send, and reports "question-saturated".
+* A motor stalls when its error is at least `stall_min_error` counts and its
+  encoder has not moved for `stall_detect` s. A stall held `thermal_limit` s
+  more is a thermal fault: the motor is switched off until `aX`, a move on that
+  channel, or `QA`.
+"""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Sequence
+
+from rhino_gym.controller.protocol import (
+    CHANNELS, Aux, Inquiry, Move, Output, ProtocolError, Question, Reset, Stop, parse,
+)
+
+COUNTER_MIN, COUNTER_MAX = -128, 127
+REPLY_BASE = 32
+MAX_REPLY_ERROR = 95
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something the controller reports: a protocol error, overflow, stall, fault."""
+
+    time: float
+    kind: str  # protocol-error, overflow, question-saturated, stall, stall-cleared, thermal, reset
+    channel: str | None
+    message: str
+
+
+@dataclass(frozen=True)
+class Result:
+    """What one command did: its reply bytes and, if refused, why."""
+
+    command: str
+    reply: bytes = b""
+    error: str | None = None
+    warning: str | None = None
+
+
+@dataclass(frozen=True)
+class ServoTiming:
+    stall_min_error: int = 2
+    stall_detect: float = 0.25
+    thermal_limit: float = 5.0
+
+
+@dataclass
+class ChannelState:
+    error: int = 0
+    still_time: float = 0.0  # s with error but no encoder motion
+    stalled: bool = False
+    stall_time: float = 0.0  # s since the stall was declared
+    thermal: bool = False
+
+
+class MarkIII:
+    """State and command handling of one controller."""
+
+    def __init__(self, motor_channels: str = "ABCDEF", timing: ServoTiming = ServoTiming(),
+                 history: int = 256) -> None:
+        unknown = set(motor_channels) - set(CHANNELS)
+        if unknown:
+            raise ValueError(f"unknown channels {sorted(unknown)}")
+        self.motor_mask = [c in motor_channels for c in CHANNELS]
+        self.timing = timing
+        self.events: deque[Event] = deque(maxlen=history)
+        self.counts: dict[str, int] = {}
+        self.switch_closed = [False] * 8  # set by the sim; index by channel
+        self.inputs = [1] * 8  # levels of input lines 1..8; 1 = open
+        self.reset_all()
+        self.time = 0.0
+
+    # -- state -------------------------------------------------------------------------------
+    def reset_all(self) -> None:
+        """Power-on state: counters zero, lines low, ports off, no faults."""
+        self.channels = [ChannelState() for _ in CHANNELS]
+        self.outputs = [False] * 8
+        self.aux = [False, False]
+
+    def error(self, channel: str) -> int:
+        return self.channels[CHANNELS.index(channel)].error
+
+    def errors(self) -> list[int]:
+        return [state.error for state in self.channels]
+
+    def stalled(self) -> list[bool]:
+        return [state.stalled for state in self.channels]
+
+    def thermal(self) -> list[bool]:
+        return [state.thermal for state in self.channels]
+
+    def _report(self, kind: str, channel: str | None, message: str) -> None:
+        self.events.append(Event(self.time, kind, channel, message))
+        self.counts[kind] = self.counts.get(kind, 0) + 1
+
+    # -- commands ----------------------------------------------------------------------------
+    def execute(self, text: str) -> Result:
+        """Run one command; a bad one changes nothing and is reported, never raised."""
+        try:
+            command = parse(text)
+        except ProtocolError as exc:
+            self._report("protocol-error", None, str(exc))
+            return Result(text, error=str(exc))
+        return self._run(text, command)
+
+    def _run(self, text: str, command: object) -> Result:
+        if isinstance(command, Move):
+            return self._move(text, command)
+        if isinstance(command, Question):
+            magnitude = abs(self.error(command.channel))
+            if magnitude > MAX_REPLY_ERROR:
+                warning = (f"{command.channel}? error {magnitude} exceeds {MAX_REPLY_ERROR}: "
+                           f"answered {REPLY_BASE + MAX_REPLY_ERROR}")
+                self._report("question-saturated", command.channel, warning)
+                return Result(text, bytes([REPLY_BASE + MAX_REPLY_ERROR]), warning=warning)
+            return Result(text, bytes([REPLY_BASE + magnitude]))
+        if isinstance(command, Stop):
+            self._clear(CHANNELS.index(command.channel), zero=True, why="stop")
+            return Result(text)
+        if isinstance(command, Inquiry):
+            return Result(text, bytes([self.inquiry(command.register)]))
+        if isinstance(command, Aux):
+            self.aux[command.port - 1] = command.on
+            return Result(text)
+        if isinstance(command, Output):
+            self.outputs[command.line - 1] = command.high
+            return Result(text)
+        if isinstance(command, Reset):
+            self.reset_all()
+            self._report("reset", None, "controller reset")
+            return Result(text)
+        raise AssertionError(f"unhandled command {command!r}")  # parse() returns only the above
+
+    def _move(self, text: str, move: Move) -> Result:
+        index = CHANNELS.index(move.channel)
+        state = self.channels[index]
+        new = state.error + move.counts
+        if not COUNTER_MIN <= new <= COUNTER_MAX:
+            message = (f"{text}: error counter {move.channel} at {state.error} would overflow "
+                       f"to {new} (8 bits hold {COUNTER_MIN}..{COUNTER_MAX}); move refused")
+            self._report("overflow", move.channel, message)
+            return Result(text, error=message)
+        self._clear(index, zero=False, why="move")
+        state.error = new
+        return Result(text)
+
+    def _clear(self, index: int, zero: bool, why: str) -> None:
+        state = self.channels[index]
+        if state.stalled or state.thermal:
+            kind = "thermal" if state.thermal else "stall"
+            self._report("stall-cleared", CHANNELS[index], f"{kind} on {CHANNELS[index]} cleared by {why}")
+        if zero:
+            state.error = 0
+        state.still_time = state.stall_time = 0.0
+        state.stalled = state.thermal = False
+
+    def switch_bits(self) -> list[int]:
+        """One bit per channel: 1 while its limit switch is open (the normal state)."""
+        return [0 if closed else 1 for closed in self.switch_closed]
+
+    def inquiry(self, register: str) -> int:
+        """The reply byte of IA, JA or KA (DESIGN.md section 4)."""
+        s, i = self.switch_bits(), self.inputs
+        if register == "I":  # switches C..H
+            bits = s[2:8]
+        elif register == "J":  # switches A, B and inputs 1..4
+            bits = [s[0], s[1]] + i[0:4]
+        else:  # inputs 5..8
+            bits = i[4:8]
+        return REPLY_BASE + sum(bit << k for k, bit in enumerate(bits))
+
+    # -- servo side --------------------------------------------------------------------------
+    def process(self, dt: float, deltas: Sequence[int]) -> None:
+        """Advance time by dt with each channel's encoder motion (counts, signed)."""
+        self.time += dt
+        timing = self.timing
+        for index, state in enumerate(self.channels):
+            moved = deltas[index]
+            if moved:
+                new = state.error - moved
+                if new > COUNTER_MAX or new < COUNTER_MIN:
+                    new = COUNTER_MAX if new > COUNTER_MAX else COUNTER_MIN
+                    self._report("overflow", CHANNELS[index],
+                                 f"error counter {CHANNELS[index]} pushed past 8 bits: held at {new}")
+                state.error = new
+                state.still_time = 0.0
+                if state.stalled:
+                    state.stalled = False
+                    state.stall_time = 0.0
+                continue
+            if state.thermal or not self.motor_mask[index]:
+                continue
+            if abs(state.error) < timing.stall_min_error:
+                state.still_time = 0.0
+                continue
+            state.still_time += dt
+            if state.stalled:
+                state.stall_time += dt
+                if state.stall_time >= timing.thermal_limit:
+                    state.thermal = True
+                    state.stalled = False
+                    self._report("thermal", CHANNELS[index],
+                                 f"motor {CHANNELS[index]} overheated after a {timing.thermal_limit:g} s "
+                                 f"stall and is off; clear with {CHANNELS[index]}X, a move or QA")
+            elif state.still_time >= timing.stall_detect:
+                state.stalled = True
+                self._report("stall", CHANNELS[index],
+                             f"motor {CHANNELS[index]} stalled with error {state.error}")
+
+    def drive(self) -> list[int]:
+        """The error each motor is driven by: zero for a motor in thermal fault."""
+        return [0 if state.thermal else state.error for state in self.channels]
+
+
+__all__ = ["MarkIII", "Result", "Event", "ServoTiming", "COUNTER_MIN", "COUNTER_MAX"]

@@ -1,0 +1,149 @@
+"""The Mark III command language: parsing text into typed commands.
+
+Grammar (DESIGN.md section 4): `an` move (n signed, -95..95, at most two
+digits, + optional), `a?` question, `aX` stop, `IA` `JA` `KA` inquiries,
+`LA` `MA` `NA` `OA` aux ports, `PmA` `RmA` output lines, `QA` reset. Channels
+are A-H. Commands are upper case: lower case is refused with a hint, since the
+real controller ignores it.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+CHANNELS = "ABCDEFGH"
+MAX_MOVE = 95
+
+
+class ProtocolError(ValueError):
+    """A command the controller does not accept; the message says why."""
+
+
+@dataclass(frozen=True)
+class Move:
+    channel: str
+    counts: int
+
+
+@dataclass(frozen=True)
+class Question:
+    channel: str
+
+
+@dataclass(frozen=True)
+class Stop:
+    channel: str
+
+
+@dataclass(frozen=True)
+class Inquiry:
+    register: str  # "I", "J" or "K"
+
+
+@dataclass(frozen=True)
+class Aux:
+    port: int  # 1 or 2
+    on: bool
+
+
+@dataclass(frozen=True)
+class Output:
+    line: int  # 1..8
+    high: bool
+
+
+@dataclass(frozen=True)
+class Reset:
+    pass
+
+
+Command = Move | Question | Stop | Inquiry | Aux | Output | Reset
+
+_MOVE = re.compile(r"([A-H])([+-]?)(\d+)")
+_AUX = {"LA": Aux(1, True), "MA": Aux(1, False), "NA": Aux(2, True), "OA": Aux(2, False)}
+
+
+def parse(text: str) -> Command:
+    """One command (without its terminator) to a typed command, or ProtocolError."""
+    command = text.strip(" \t")
+    if not command:
+        raise ProtocolError("empty command")
+    if not command.isascii() or not command.isprintable():
+        raise ProtocolError(f"command {text!r} holds a non-printable or non-ASCII character")
+    if command != command.upper():
+        raise ProtocolError(f"unknown command {command!r}: commands are upper case "
+                            f"(did you mean {command.upper()!r}?)")
+    if len(command) == 2 and command[0] in CHANNELS:
+        if command[1] == "?":
+            return Question(command[0])
+        if command[1] == "X":
+            return Stop(command[0])
+    if command in ("IA", "JA", "KA"):
+        return Inquiry(command[0])
+    if command in _AUX:
+        return _AUX[command]
+    if command == "QA":
+        return Reset()
+    if len(command) == 3 and command[0] in "PR" and command[2] == "A":
+        if command[1] in "12345678":
+            return Output(int(command[1]), command[0] == "P")
+        raise ProtocolError(f"output line in {command!r} must be 1-8")
+    match = _MOVE.fullmatch(command)
+    if match:
+        channel, sign, digits = match.groups()
+        if len(digits) > 2:
+            raise ProtocolError(f"move {command!r} has more than two digits: the largest move "
+                                f"is {MAX_MOVE} counts")
+        counts = int(digits) * (-1 if sign == "-" else 1)
+        if abs(counts) > MAX_MOVE:
+            raise ProtocolError(f"move {command!r} is out of range: -{MAX_MOVE}..{MAX_MOVE}")
+        return Move(channel, counts)
+    if command[0] in CHANNELS and len(command) > 1 and command[1] in "+-0123456789":
+        raise ProtocolError(f"malformed move {command!r}: expected a letter A-H and a signed "
+                            f"integer -{MAX_MOVE}..{MAX_MOVE}, like 'D-45'")
+    raise ProtocolError(f"unknown command {command!r}")
+
+
+def split_commands(text: str) -> list[str]:
+    """Split a step's text into commands at CR, LF or CRLF; empty lines are dropped.
+
+    A final piece without a terminator counts as a command: one env step is a
+    complete unit. (A serial stream waits for the terminator instead: see
+    LineAssembler.)
+    """
+    return [piece for piece in re.split(r"\r\n|\r|\n", text) if piece.strip(" \t")]
+
+
+class LineAssembler:
+    """Turns a byte stream into complete commands, as the controller's input buffer does.
+
+    A line longer than `max_line` is dropped whole and reported, so a flood of
+    garbage cannot grow memory without bound.
+    """
+
+    def __init__(self, max_line: int = 64) -> None:
+        self.max_line = max_line
+        self._buffer = bytearray()
+        self._overlong = False
+        self._last_was_cr = False
+
+    def feed(self, data: bytes) -> list[str | ProtocolError]:
+        """Complete commands (or errors for overlong lines) found in `data`."""
+        out: list[str | ProtocolError] = []
+        for byte in data:
+            if byte == 0x0A and self._last_was_cr:  # LF of a CRLF
+                self._last_was_cr = False
+                continue
+            self._last_was_cr = byte == 0x0D
+            if byte in (0x0D, 0x0A):
+                if self._overlong:
+                    out.append(ProtocolError(f"command longer than {self.max_line} bytes dropped"))
+                elif self._buffer.strip(b" \t"):
+                    out.append(self._buffer.decode("latin-1"))
+                self._buffer.clear()
+                self._overlong = False
+            elif len(self._buffer) >= self.max_line:
+                self._overlong = True
+            else:
+                self._buffer.append(byte)
+        return out
