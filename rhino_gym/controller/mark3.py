@@ -14,7 +14,8 @@ Documented choices (DESIGN.md leaves them to the project):
 * A question whose error exceeds 95 answers 127 (32 + 95), the largest byte the
   controller may send, and reports "question-saturated".
 * A motor stalls when its error is at least `stall_min_error` counts and its
-  encoder has not moved for `stall_detect` s. A stall held `thermal_limit` s
+  encoder has stayed within one count of where it was for `stall_detect` s
+  (a one-count jitter of a finger squeezing a block is still a stall). A stall held `thermal_limit` s
   more is a thermal fault: the motor is switched off until `aX`, a move on that
   channel, or `QA`.
 """
@@ -64,6 +65,7 @@ class ServoTiming:
 class ChannelState:
     error: int = 0
     still_time: float = 0.0  # s with error but no encoder motion
+    drift: int = 0  # counts moved since the still period began
     stalled: bool = False
     stall_time: float = 0.0  # s since the stall was declared
     thermal: bool = False
@@ -168,6 +170,7 @@ class MarkIII:
         if zero:
             state.error = 0
         state.still_time = state.stall_time = 0.0
+        state.drift = 0
         state.stalled = state.thermal = False
 
     def switch_bits(self) -> list[int]:
@@ -199,15 +202,21 @@ class MarkIII:
                     self._report("overflow", CHANNELS[index],
                                  f"error counter {CHANNELS[index]} pushed past 8 bits: held at {new}")
                 state.error = new
-                state.still_time = 0.0
-                if state.stalled:
-                    state.stalled = False
-                    state.stall_time = 0.0
+                state.drift += moved
+                if state.drift > 1 or state.drift < -1:
+                    state.drift = 0
+                    state.still_time = 0.0
+                    if state.stalled:
+                        state.stalled = False
+                        state.stall_time = 0.0
+                    continue
+            elif not state.error:
                 continue
             if state.thermal or not self.motor_mask[index]:
                 continue
             if abs(state.error) < timing.stall_min_error:
                 state.still_time = 0.0
+                state.drift = 0
                 continue
             state.still_time += dt
             if state.stalled:

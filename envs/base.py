@@ -1,0 +1,279 @@
+"""The base environment: a Rhino XR-3 in its workcell, driven by controller strings.
+
+Tasks (GRASP, HOME, ...) subclass RhinoEnv and fill in four hooks: the layout
+drawn from the seed, the task's own features, the reward, and the success and
+failure tests. Everything else (stepping, observations, rendering, info) lives
+here once.
+
+Action: one step takes a string of one or more controller commands separated
+by CR (LF and CRLF work too), executed in order at the start of the step; the
+empty string just waits. Then the sim runs one control period (default 50 ms of
+sim time, 12 physics substeps of 1/240 s). With action_mode="counts" the
+action is instead a Box of six numbers in [-1, 1], sent as moves of
+round(95 a) counts on channels F, E, D, C, B, A (for learning agents).
+
+Observation: obs_mode="controller" gives only what a program on the serial line
+sees: the reply bytes of this step's commands, as a string. obs_mode="state"
+gives a flat numeric Dict for learning (see _state_space).
+
+Version History:
+* v0: initial release.
+"""
+from __future__ import annotations
+
+import os
+import sys
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pybullet as p
+from gymnasium import spaces
+
+from rhino_gym.controller import CHANNELS, MarkIII, ServoTiming, split_commands
+from rhino_gym.render import draw_status
+from rhino_gym.robots import RobotSpec, load_robot
+from rhino_gym.sim import TIME_STEP, ServoLoop, World
+from rhino_gym.status import StatusOptions, status_line
+from rhino_gym.workcells import Block, WorkcellSpec, load_workcell
+
+COMMAND_CHARSET = "".join(chr(c) for c in range(32, 127)) + "\r\n"
+REPLY_CHARSET = "".join(chr(c) for c in range(32, 128))
+COUNTS_CHANNELS = "FEDCBA"
+MAX_COMMAND_LENGTH = 512
+
+
+@dataclass
+class Layout:
+    """Where a task puts the world at reset: arm joint angles, finger closure, blocks."""
+
+    q: np.ndarray
+    finger: float = 0.0  # cm closed from fully open
+    blocks: tuple[Block, ...] = ()
+
+
+@dataclass
+class StepRecord:
+    """What the commands of one step did, for `info`."""
+
+    commands: list[str] = field(default_factory=list)
+    replies: bytes = b""
+    errors: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+
+class RhinoEnv(gym.Env):
+    """A Rhino XR-3 and its Mark III controller in a PyBullet workcell."""
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
+
+    def __init__(self, obs_mode: str = "controller", action_mode: str = "text",
+                 render_mode: str | None = None, control_period: float = 0.05,
+                 robot: str | RobotSpec = "rhino_xr3", workcell: str | WorkcellSpec = "default") -> None:
+        if obs_mode not in ("controller", "state"):
+            raise ValueError(f"obs_mode must be 'controller' or 'state', got {obs_mode!r}")
+        if action_mode not in ("text", "counts"):
+            raise ValueError(f"action_mode must be 'text' or 'counts', got {action_mode!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, "
+                             f"got {render_mode!r}")
+        substeps = round(control_period / TIME_STEP)
+        if substeps < 1 or abs(substeps * TIME_STEP - control_period) > 1e-9:
+            raise ValueError(f"control_period must be a whole number of 1/240 s substeps, "
+                             f"got {control_period}")
+        self.obs_mode, self.action_mode, self.render_mode = obs_mode, action_mode, render_mode
+        self.robot = robot if isinstance(robot, RobotSpec) else load_robot(robot)
+        self.workcell = workcell if isinstance(workcell, WorkcellSpec) else load_workcell(workcell)
+        self.control_period, self.substeps = control_period, substeps
+        gui = render_mode == "human" and bool(os.environ.get("DISPLAY"))
+        self.world = World(self.robot, self.workcell, gui=gui)
+        self._initial_state = p.saveState(physicsClientId=self.world.client)
+        servo = self.robot.servo
+        channels = "".join(m.channel for m in self.robot.motors)
+        if self.robot.gripper is not None:
+            channels += self.robot.gripper.channel
+        self.controller = MarkIII(channels, ServoTiming(servo.stall_min_error, servo.stall_detect,
+                                                        servo.thermal_limit))
+        self.servo = ServoLoop(self.world, self.controller)
+        self.status_options = StatusOptions()
+        self.action_space = (spaces.Text(MAX_COMMAND_LENGTH, min_length=0, charset=COMMAND_CHARSET)
+                             if action_mode == "text" else
+                             spaces.Box(-1.0, 1.0, (len(COUNTS_CHANNELS),), np.float32))
+        self.observation_space = (spaces.Text(MAX_COMMAND_LENGTH, min_length=0, charset=REPLY_CHARSET)
+                                  if obs_mode == "controller" else self._state_space())
+        self._record = StepRecord()
+        self._start_counts = [0] * 8
+        self._last_command = self._last_error = ""
+        self._events_seen = 0
+        self._step_events: list = []
+
+    # -- hooks for tasks ---------------------------------------------------------------------
+    def _layout(self, rng: np.random.Generator) -> Layout:
+        """The world at reset, drawn from the seeded generator."""
+        return Layout(self.robot.q_home.copy())
+
+    def _task_space(self) -> spaces.Box:
+        return spaces.Box(-np.inf, np.inf, (0,), np.float32)
+
+    def _task_features(self) -> np.ndarray:
+        return np.zeros(0, np.float32)
+
+    def _reward(self) -> float:
+        return 0.0
+
+    def _is_success(self) -> bool:
+        return False
+
+    def _failure(self) -> str | None:
+        """A reason the episode cannot succeed any more, or None."""
+        return None
+
+    # -- gymnasium API -----------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        p.restoreState(self._initial_state, physicsClientId=self.world.client)
+        layout = self._layout(self.np_random)
+        self.world.place_blocks(layout.blocks)
+        self.world.set_arm(layout.q, layout.finger)
+        self.controller.reset_all()
+        self.controller.time = 0.0
+        self.controller.events.clear()
+        self.controller.counts.clear()
+        self._events_seen = 0
+        self.servo.sync()
+        self._start_counts = list(self.servo.counts)
+        self._last_command = self._last_error = ""
+        self._record = StepRecord()
+        self._step_events = []
+        self._on_reset()
+        return self._observation(), self._info()
+
+    def _on_reset(self) -> None:
+        """Tasks reset their own bookkeeping here."""
+
+    def _observe_events(self, events: list) -> None:
+        """Tasks watch the controller's events of each step here (stalls, faults)."""
+
+    def step(self, action):
+        text = self._action_text(action)
+        record = StepRecord()
+        for command in split_commands(text):
+            result = self.controller.execute(command)
+            record.commands.append(command)
+            record.replies += result.reply
+            self._last_command = command
+            if result.error:
+                record.errors.append(result.error)
+                self._last_error = result.error
+            else:
+                self._last_error = ""
+            if result.warning:
+                record.warnings.append(result.warning)
+        self._record = record
+        self.servo.run(self.substeps)
+        self._step_events = self.new_events()
+        self._observe_events(self._step_events)
+        success = self._is_success()
+        failure = self._failure()
+        reward = self._reward()
+        info = self._info(success=success, failure=failure)
+        if self.render_mode == "human":
+            self.render()
+        return self._observation(), reward, bool(success or failure), False, info
+
+    def _action_text(self, action) -> str:
+        if self.action_mode == "counts":
+            moves = np.clip(np.round(np.asarray(action, dtype=float) * 95), -95, 95).astype(int)
+            return "\r".join(f"{c}{n:+d}" for c, n in zip(COUNTS_CHANNELS, moves) if n)
+        if isinstance(action, bytes):
+            return action.decode("latin-1")
+        if not isinstance(action, str):
+            raise TypeError(f"action must be a str of controller commands, got {type(action).__name__}")
+        return action
+
+    # -- observations and info ---------------------------------------------------------------
+    def _state_space(self) -> spaces.Dict:
+        box = lambda low, high: spaces.Box(low, high, (8,), np.float32)  # noqa: E731
+        travel = self.robot.gripper.travel if self.robot.gripper else 0.0
+        return spaces.Dict({
+            "encoder": box(-1e6, 1e6),
+            "error": box(-128, 127),
+            "switches": box(0, 1),
+            "inputs": box(0, 1),
+            "stalled": box(0, 1),
+            "thermal": box(0, 1),
+            "gripper": spaces.Box(-0.5, travel + 0.5, (1,), np.float32),
+            "task": self._task_space(),
+        })
+
+    def encoder_counts(self) -> list[int]:
+        """Encoder counts since reset: all a real controller knows of where the arm is."""
+        return [now - start for now, start in zip(self.servo.counts, self._start_counts)]
+
+    def _observation(self):
+        if self.obs_mode == "controller":
+            return self._record.replies.decode("latin-1")
+        c = self.controller
+        f32 = lambda values: np.asarray(values, dtype=np.float32)  # noqa: E731
+        return {
+            "encoder": f32(self.encoder_counts()),
+            "error": f32(c.errors()),
+            "switches": f32(c.switch_bits()),
+            "inputs": f32(c.inputs),
+            "stalled": f32(c.stalled()),
+            "thermal": f32(c.thermal()),
+            "gripper": f32([self.world.finger_closure()]),
+            "task": self._task_features().astype(np.float32),
+        }
+
+    def new_events(self) -> list:
+        """Controller events since the last call (stalls, faults, overflows, errors)."""
+        events = list(self.controller.events)
+        total = sum(self.controller.counts.values())
+        fresh = events[max(0, len(events) - (total - self._events_seen)):]
+        self._events_seen = total
+        return fresh
+
+    def _info(self, success: bool | None = None, failure: str | None = None) -> dict[str, Any]:
+        c = self.controller
+        record = self._record
+        return {
+            "replies": record.replies,
+            "commands": list(record.commands),
+            "protocol_errors": list(record.errors),
+            "warnings": list(record.warnings),
+            "events": [(e.time, e.kind, e.channel, e.message) for e in self._step_events],
+            "faults": {"stalled": "".join(ch for ch, s in zip(CHANNELS, c.stalled()) if s),
+                       "thermal": "".join(ch for ch, s in zip(CHANNELS, c.thermal()) if s)},
+            "status": self.status(),
+            "time": c.time,
+            "is_success": bool(self._is_success() if success is None else success),
+            "failure": failure,
+        }
+
+    def status(self) -> str:
+        """The one-line status text of the original simulator."""
+        return status_line(self.controller, self.status_options, self._last_command,
+                           self._last_error)
+
+    # -- pictures ----------------------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        if self.render_mode == "rgb_array":
+            return draw_status(self.world.view_image(), self.status())
+        if not self.world.gui:  # "human" without a display: the status line on the terminal
+            sys.stdout.write("\r" + self.status()[:150].ljust(150))
+            sys.stdout.flush()
+        return None
+
+    def overhead_image(self) -> np.ndarray:
+        """The overhead camera's grayscale picture (height x width uint8)."""
+        return self.world.overhead_image()
+
+    def close(self) -> None:
+        if getattr(self, "world", None) is not None:
+            self.world.close()
+            self.world = None  # type: ignore[assignment]
