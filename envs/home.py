@@ -5,7 +5,8 @@ The arm starts with each of motors F, E, D, C and B a random 30 to 120 counts
 the start, so the program cannot know where home is and must find it through
 the limit switches (`IA`, `JA`). Success: every arm axis within
 `HOME_TOLERANCE` counts of hard home, its switch closed and its error counter
-drained.
+drained (at most one count: gravity may nudge a motor across a count boundary,
+which the servo then corrects).
 
 Reward: minus the mean distance from home in hundreds of counts each step,
 +10 on success.
@@ -56,6 +57,7 @@ class HomeEnv(RhinoEnv):
         c = self.controller
         for motor, offset in zip(self.robot.motors, self.home_offsets()):
             index = CHANNELS.index(motor.channel)
-            if abs(offset) > HOME_TOLERANCE or not c.switch_closed[index] or c.channels[index].error:
+            if (abs(offset) > HOME_TOLERANCE or not c.switch_closed[index]
+                    or abs(c.channels[index].error) > 1):
                 return False
         return True
