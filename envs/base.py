@@ -28,7 +28,6 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import pybullet as p
 from gymnasium import spaces
 
 from rhino_gym.controller import CHANNELS, MarkIII, ServoTiming, split_commands
@@ -88,7 +87,6 @@ class RhinoEnv(gym.Env):
         self.control_period, self.substeps = control_period, substeps
         gui = render_mode == "human" and bool(os.environ.get("DISPLAY"))
         self.world = World(self.robot, self.workcell, gui=gui)
-        self._initial_state = p.saveState(physicsClientId=self.world.client)
         servo = self.robot.servo
         channels = "".join(m.channel for m in self.robot.motors)
         if self.robot.gripper is not None:
@@ -132,7 +130,9 @@ class RhinoEnv(gym.Env):
     # -- gymnasium API -----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        p.restoreState(self._initial_state, physicsClientId=self.world.client)
+        # A full rebuild (about 2 ms) rather than restoreState: restoreState leaves
+        # solver warm-start data behind, and seeded episodes then drift apart.
+        self.world.rebuild()
         layout = self._layout(self.np_random)
         self.world.place_blocks(layout.blocks)
         self.world.set_arm(layout.q, layout.finger)

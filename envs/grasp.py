@@ -66,7 +66,7 @@ class GraspEnv(RhinoEnv):
                 self.stall_cleared = True
 
     def _task_space(self) -> spaces.Box:
-        return spaces.Box(-np.inf, np.inf, (4,), np.float32)
+        return spaces.Box(-200.0, 200.0, (4,), np.float32)
 
     def _task_features(self) -> np.ndarray:
         """Block centre relative to the tool tip (cm) and the gripper's closure (cm)."""

@@ -40,7 +40,7 @@ class HomeEnv(RhinoEnv):
                 return Layout(q)
 
     def _task_space(self) -> spaces.Box:
-        return spaces.Box(0.0, np.inf, (1,), np.float32)
+        return spaces.Box(0.0, 1e6, (1,), np.float32)
 
     def _task_features(self) -> np.ndarray:
         return np.array([self.controller.time], np.float32)

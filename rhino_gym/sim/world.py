@@ -81,6 +81,12 @@ class World:
         for block in self.workcell.blocks:
             self._add_block(block)
 
+    def rebuild(self) -> None:
+        """Rebuild the world from scratch: every episode starts from identical solver state."""
+        self.blocks.clear()
+        self._block_specs.clear()
+        self._build()
+
     def _add_block(self, block: Block) -> None:
         cid = self.client
         half = [s / 2 * CM for s in block.size]
