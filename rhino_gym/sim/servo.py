@@ -6,19 +6,30 @@ its error counters), read back the drive, and command each motor's speed:
 full speed while the error is large, slowing linearly inside `slow_band`
 counts, zero at a mechanical stop. Joint speeds follow from q' = C^-1 phi'.
 A joint pushed by an outside force moves its encoder, so its error grows and
-the drive pushes back. This is the hot path: plain Python floats, no numpy.
+the drive pushes back.
+
+This is the hot path (it must stay within 30% of bare stepSimulation), so it
+uses plain floats, and the coupling matrix and its inverse are compiled once
+into small functions instead of being multiplied out each substep.
 """
 from __future__ import annotations
 
+from typing import Callable, Sequence
+
+import numpy as np
 import pybullet as p
 
 from rhino_gym.controller import CHANNELS, MarkIII
-from rhino_gym.kinematics.coupling import round_count
 from rhino_gym.sim.world import CM, World
 
 
-def _sparse(matrix) -> list[list[tuple[int, float]]]:
-    return [[(k, float(v)) for k, v in enumerate(row) if v != 0] for row in matrix]
+def compile_linear_map(matrix: np.ndarray) -> Callable[[Sequence[float]], tuple[float, ...]]:
+    """A function computing matrix @ x for a small fixed matrix, with its zeros skipped."""
+    rows = []
+    for row in np.asarray(matrix, dtype=float):
+        terms = [f"{v!r}*x[{k}]" if v != 1.0 else f"x[{k}]" for k, v in enumerate(row) if v != 0]
+        rows.append(" + ".join(terms) or "0.0")
+    return eval(f"lambda x: ({', '.join(rows)},)")  # noqa: S307 - built from numbers only
 
 
 class ServoLoop:
@@ -29,20 +40,22 @@ class ServoLoop:
         self.world = world
         self.controller = controller
         self.dt = world.time_step
-        self._phi_rows = _sparse(robot.coupling)
-        self._q_rows = _sparse(robot.coupling_inverse)
-        self._arm = [(CHANNELS.index(m.channel), robot.phi_home[m.axis - 1], 1.0 / m.rad_per_count,
-                      m.max_speed, m.limits[0], m.limits[1], m.max_torque, m.switch_window)
-                     for m in robot.motors]
+        self._phi_of_q = compile_linear_map(robot.coupling)
+        self._qdot_of_phidot = compile_linear_map(robot.coupling_inverse)
+        # per arm motor, in axis order: channel, phi at hard home, counts per rad, switch window
+        self._encoders = [(CHANNELS.index(m.channel), float(robot.phi_home[m.axis - 1]),
+                           1.0 / m.rad_per_count, m.switch_window[0], m.switch_window[1])
+                          for m in robot.motors]
+        self._drives = [(CHANNELS.index(m.channel), m.max_speed, m.limits[0], m.limits[1])
+                        for m in robot.motors]
         grip = robot.gripper
         self._grip = None
         if grip is not None:
-            self._grip = (CHANNELS.index(grip.channel), 1.0 / (grip.cm_per_count * CM),
-                          grip.max_speed * CM, grip.max_force, grip.switch_window)
+            self._grip = (CHANNELS.index(grip.channel), 0.5 / (grip.cm_per_count * CM),
+                          grip.switch_window[0], grip.switch_window[1], grip.max_speed * CM)
         self.band = float(robot.servo.slow_band)
         self.joints = world.arm_joints + world.finger_joints
-        self.forces = [m.max_torque for m in robot.motors] + (
-            [grip.max_force] * 2 if grip else [])
+        self.forces = [m.max_torque for m in robot.motors] + ([grip.max_force] * 2 if grip else [])
         self.counts = [0] * 8  # encoder counts from hard home, by channel
         self._velocities: list[float] | None = None
         self.pushes: list[tuple[str, tuple[float, float, float]]] = []
@@ -50,62 +63,72 @@ class ServoLoop:
 
     def sync(self) -> None:
         """Re-read the encoders without reporting motion (after a teleport or reset)."""
-        self.counts = self._read_counts(self.world.joint_positions())
+        self.counts = [0] * 8
         self._velocities = None
-        self._update_switches()
+        self._read(report=False)
 
-    def _read_counts(self, positions: list[float]) -> list[int]:
-        counts = [0] * 8
-        q = positions[:5]
-        for row, (channel, home, inv, *_rest) in zip(self._phi_rows, self._arm):
-            phi = sum(v * q[k] for k, v in row)
-            counts[channel] = round_count((phi - home) * inv)
+    def _read(self, report: bool) -> tuple[list[float], list[int]]:
+        """Joint positions and each channel's encoder motion since the last read."""
+        world = self.world
+        positions = [s[0] for s in p.getJointStates(world.arm, self.joints,
+                                                    physicsClientId=world.client)]
+        phi = self._phi_of_q(positions)
+        counts, closed = self.counts, self.controller.switch_closed
+        deltas = [0] * 8
+        for angle, (channel, home, per_rad, low, high) in zip(phi, self._encoders):
+            x = (angle - home) * per_rad
+            count = int(x + 0.5) if x >= 0 else -int(-x + 0.5)  # as kinematics.round_count
+            if count != counts[channel] or not report:
+                deltas[channel] = count - counts[channel]
+                counts[channel] = count
+                closed[channel] = low <= count <= high
         if self._grip is not None:
-            counts[self._grip[0]] = round_count((positions[5] + positions[6]) * 0.5 * self._grip[1])
-        return counts
-
-    def _update_switches(self) -> None:
-        closed = self.controller.switch_closed
-        for channel, *_mid, window in self._arm:
-            closed[channel] = window[0] <= self.counts[channel] <= window[1]
-        if self._grip is not None:
-            channel, window = self._grip[0], self._grip[4]
-            closed[channel] = window[0] <= self.counts[channel] <= window[1]
+            channel, per_m, low, high, _ = self._grip
+            x = (positions[5] + positions[6]) * per_m
+            count = int(x + 0.5) if x >= 0 else -int(-x + 0.5)
+            if count != counts[channel] or not report:
+                deltas[channel] = count - counts[channel]
+                counts[channel] = count
+                closed[channel] = low <= count <= high
+        return positions, deltas
 
     def substep(self) -> None:
         """One physics substep of the servo loop."""
-        world, controller, band = self.world, self.controller, self.band
-        positions = world.joint_positions()
-        counts = self._read_counts(positions)
-        deltas = [new - old for new, old in zip(counts, self.counts)]
-        self.counts = counts
+        world, controller = self.world, self.controller
+        positions, deltas = self._read(report=True)
         controller.process(self.dt, deltas)
-        self._update_switches()
         drive = controller.drive()
-        q = positions[:5]
-        phi_rate = []
-        for row, (channel, _home, _inv, vmax, low, high, *_rest) in zip(self._phi_rows, self._arm):
-            error = drive[channel]
-            rate = 0.0
-            if error:
-                rate = vmax * max(-1.0, min(1.0, error / band))
-                phi = sum(v * q[k] for k, v in row)
-                if (rate > 0 and phi >= high) or (rate < 0 and phi <= low):
-                    rate = 0.0  # against the mechanical stop: the motor stalls
-            phi_rate.append(rate)
-        velocities = [sum(v * phi_rate[k] for k, v in row) for row in self._q_rows]
-        if self._grip is not None:
-            error = drive[self._grip[0]]
-            speed = self._grip[2] * max(-1.0, min(1.0, error / band)) if error else 0.0
-            velocities += [speed, speed]
-        if velocities != self._velocities:
-            p.setJointMotorControlArray(world.arm, self.joints, p.VELOCITY_CONTROL,
-                                        targetVelocities=velocities, forces=self.forces,
-                                        physicsClientId=world.client)
-            self._velocities = velocities
+        if any(drive) or self._velocities is None or any(self._velocities):
+            self._command(positions, drive)
         for link, force in self.pushes:
             world.push(link, force)
         p.stepSimulation(physicsClientId=world.client)
+
+    def _command(self, positions: list[float], drive: list[int]) -> None:
+        band = self.band
+        phi = None
+        rates = []
+        for axis, (channel, vmax, low, high) in enumerate(self._drives):
+            error = drive[channel]
+            rate = 0.0
+            if error:
+                rate = vmax * (1.0 if error >= band else -1.0 if error <= -band else error / band)
+                if phi is None:
+                    phi = self._phi_of_q(positions)
+                if (rate > 0 and phi[axis] >= high) or (rate < 0 and phi[axis] <= low):
+                    rate = 0.0  # against the mechanical stop: the motor stalls
+            rates.append(rate)
+        velocities = list(self._qdot_of_phidot(rates))
+        if self._grip is not None:
+            error = drive[self._grip[0]]
+            speed = self._grip[4] * (1.0 if error >= band else -1.0 if error <= -band
+                                     else error / band)
+            velocities += [speed, speed]
+        if velocities != self._velocities:
+            p.setJointMotorControlArray(self.world.arm, self.joints, p.VELOCITY_CONTROL,
+                                        targetVelocities=velocities, forces=self.forces,
+                                        physicsClientId=self.world.client)
+            self._velocities = velocities
 
     def run(self, substeps: int) -> None:
         for _ in range(substeps):
