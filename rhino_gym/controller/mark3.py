@@ -144,6 +144,8 @@ class MarkIII:
             self.outputs[command.line - 1] = command.high
             return Result(text)
         if isinstance(command, Reset):
+            for index in range(len(CHANNELS)):
+                self._clear(index, zero=True, why="reset")
             self.reset_all()
             self._report("reset", None, "controller reset")
             return Result(text)
@@ -221,13 +223,13 @@ class MarkIII:
             state.still_time += dt
             if state.stalled:
                 state.stall_time += dt
-                if state.stall_time >= timing.thermal_limit:
+                if state.stall_time >= timing.thermal_limit - 1e-9:
                     state.thermal = True
                     state.stalled = False
                     self._report("thermal", CHANNELS[index],
                                  f"motor {CHANNELS[index]} overheated after a {timing.thermal_limit:g} s "
                                  f"stall and is off; clear with {CHANNELS[index]}X, a move or QA")
-            elif state.still_time >= timing.stall_detect:
+            elif state.still_time >= timing.stall_detect - 1e-9:
                 state.stalled = True
                 self._report("stall", CHANNELS[index],
                              f"motor {CHANNELS[index]} stalled with error {state.error}")

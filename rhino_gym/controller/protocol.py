@@ -98,6 +98,8 @@ def parse(text: str) -> Command:
         if abs(counts) > MAX_MOVE:
             raise ProtocolError(f"move {command!r} is out of range: -{MAX_MOVE}..{MAX_MOVE}")
         return Move(channel, counts)
+    if command[0].isalpha() and command[0] not in CHANNELS and re.fullmatch(r".[+-]?\d+", command):
+        raise ProtocolError(f"malformed move {command!r}: channel {command[0]!r} is not one of A-H")
     if command[0] in CHANNELS and len(command) > 1 and command[1] in "+-0123456789":
         raise ProtocolError(f"malformed move {command!r}: expected a letter A-H and a signed "
                             f"integer -{MAX_MOVE}..{MAX_MOVE}, like 'D-45'")

@@ -74,7 +74,9 @@ class World:
         self.tool_link = self.links["tool_tip"]
         self.finger_links = [self.links["finger_left"], self.links["finger_right"]]
         for link in self.finger_links:
-            p.changeDynamics(self.arm, link, lateralFriction=1.2, physicsClientId=cid)
+            # The friction anchor stops a squeezed block from creeping and tipping out.
+            p.changeDynamics(self.arm, link, lateralFriction=1.2, frictionAnchor=1,
+                             physicsClientId=cid)
         for joint in self.arm_joints + self.finger_joints:
             p.changeDynamics(self.arm, joint, linearDamping=0, angularDamping=0, jointDamping=0.0,
                              physicsClientId=cid)

@@ -1,0 +1,74 @@
+"""The robot and workcell loaders validate their files and name the file and key on error."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rhino_gym.datafile import DataFileError
+from rhino_gym.robots import ROBOT_DIR, load_robot
+from rhino_gym.workcells import WORKCELL_DIR, load_workcell
+
+
+def test_shipped_robot_file_holds_the_books_numbers(robot):
+    assert [row.d for row in robot.dh] == [26.04, 0, 0, 0, 16.83]
+    assert [row.a for row in robot.dh] == [0, 22.86, 22.86, 0.95, 0]
+    assert np.allclose(robot.q_home, [0, -math.pi / 2, math.pi / 2, 0, -math.pi / 2])
+    degrees = {m.channel: math.degrees(m.rad_per_count) for m in robot.motors}
+    assert degrees == pytest.approx({"F": 0.2269, "E": 0.1135, "D": 0.1135, "C": 0.1135,
+                                     "B": 0.3125})
+    assert robot.coupling.tolist() == [[1, 0, 0, 0, 0], [0, 1, 0, 0, 0], [0, 1, 1, 0, 0],
+                                       [0, 1, 1, 1, 0], [0, 0, 0, 0, 1]]
+
+
+def test_motor_speeds_keep_the_tool_tip_under_25_cm_per_s(robot):
+    """The worst case adds every motor's speed times its lever arm: still under 25 cm/s."""
+    reach = sum(row.a for row in robot.dh) + robot.dh[4].d
+    levers = {1: reach, 2: robot.dh[1].a, 3: robot.dh[2].a + robot.dh[3].a,
+              4: robot.dh[3].a + robot.dh[4].d, 5: 0.0}
+    bound = sum(m.max_speed * levers[m.axis] for m in robot.motors)
+    assert bound <= 25.0
+
+
+def edited(tmp_path: Path, source: Path, old: str, new: str) -> Path:
+    text = source.read_text()
+    assert old in text
+    path = tmp_path / source.name
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+@pytest.mark.parametrize("old,new,key", [
+    ("d = 26.04", 'd = "tall"', "dh[0].d"),
+    ("deg_per_count = 0.2269", "deg_per_count = -1", "motors.F.deg_per_count"),
+    ("  [0, 1, 1, 1, 0],", "  [0, 1, 1, 1],", "coupling.matrix"),
+    ("switch_window = [-6, 6]", "switch_window = [2, 6]", "motors.F.switch_window"),
+    ("limits = [-160.0, -20.0]", "limits = [-80.0, -20.0]", "motors.E.limits"),
+    ('channel = "A"', 'channel = "F"', "gripper.channel"),
+    ("thermal_limit = 5.0", "", "servo.thermal_limit"),
+])
+def test_robot_file_errors_name_file_and_key(tmp_path, old, new, key):
+    path = edited(tmp_path, ROBOT_DIR / "rhino_xr3.toml", old, new)
+    with pytest.raises(DataFileError) as caught:
+        load_robot(path)
+    assert caught.value.key == key and str(path) in str(caught.value)
+
+
+def test_robot_file_syntax_error_and_missing_file(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = [")
+    with pytest.raises(DataFileError, match="not valid TOML"):
+        load_robot(bad)
+    with pytest.raises(DataFileError, match="file not found"):
+        load_robot(tmp_path / "missing.toml")
+
+
+def test_workcell_file_validation(tmp_path, workcell):
+    assert [b.name for b in workcell.blocks] == ["red", "green", "blue"]
+    path = edited(tmp_path, WORKCELL_DIR / "default.toml", "position = [30.0, 0.0]",
+                  "position = [300.0, 0.0]")
+    with pytest.raises(DataFileError) as caught:
+        load_workcell(path)
+    assert caught.value.key == "blocks[0].position" and "off the table" in str(caught.value)
