@@ -1,0 +1,34 @@
+"""A non-editable install works from another folder: URDF and data files are package data."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_non_editable_install_makes_home_from_another_folder(tmp_path):
+    target = tmp_path / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps",
+                    "--no-build-isolation", "--target", str(target), str(REPO)],
+                   check=True, cwd=tmp_path, capture_output=True)
+    assert not (target / "envs").exists()  # everything lives under rhino_gym
+    assert (target / "rhino_gym" / "urdf" / "rhino_xr3.urdf").is_file()
+    script = (
+        "import sys, gymnasium, rhino_gym\n"
+        "assert rhino_gym.__file__.startswith(sys.argv[1]), rhino_gym.__file__\n"
+        "env = gymnasium.make('RhinoGym/Home-v0')\n"
+        "obs, info = env.reset(seed=0)\n"
+        "obs, *_ = env.step('IA')\n"
+        "assert len(obs) == 1\n"
+        "print('ok')\n"
+    )
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    out = subprocess.run([sys.executable, "-I", "-c",
+                          f"import sys; sys.path.insert(0, {str(target)!r}); " +
+                          "exec(compile(sys.argv[2], 'check', 'exec'))", str(target), script],
+                         cwd=elsewhere, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().endswith("ok")
