@@ -1,10 +1,20 @@
 """Throughput of Home-v0 beside the raw PyBullet ceiling and panda-gym's PandaReach-v3, in one run.
 
-Figures: env steps per second and real-time factor (sim seconds per wall
-second). Home-v0 runs its own reference solution (real controller strings);
-the ceiling steps the same world with bare stepSimulation; PandaReach-v3
-(panda-gym, the `bench` extra) takes random actions. Targets: Home-v0's
-real-time factor at least 4x PandaReach-v3's, and within 30% of the ceiling.
+Figures are env steps per second and real-time factor (sim seconds per wall
+second), all measured in this one process:
+
+* Home-v0: the HOME reference solution's commands on `--episodes` seeds,
+  recorded once and then replayed through `env.step` (so the figure is the
+  env's cost, not the solution's thinking, as PandaReach gets random actions).
+* raw ceiling (same motion): the same worlds stepped with bare
+  `stepSimulation`, given the very joint-motor commands the env's servo issued,
+  at the same substeps. This is the physics the env cannot avoid; the gap to
+  Home-v0 is the env's own overhead (controller, servo, observations).
+* raw ceiling (idle): the same world stepped with the arm at rest, for reference.
+* PandaReach-v3 (panda-gym, the `bench` extra): random actions.
+
+Targets: Home-v0 within 30% of the same-motion ceiling, and its real-time
+factor at least 4x PandaReach-v3's.
 
     python benchmarks/throughput.py [--episodes 8] [--out benchmarks/results/throughput.json]
 """
@@ -26,24 +36,97 @@ from rhino_gym.projects.home.solution import home
 RESULTS = Path(__file__).parent / "results" / "throughput.json"
 
 
-def measure_home(episodes: int) -> dict:
-    env = gymnasium.make("RhinoGym/Home-v0")
-    steps, sim_time, wall = 0, 0.0, 0.0
+class RecordingLine(EnvLine):
+    def __init__(self, env) -> None:
+        super().__init__(env)
+        self.sent: list[str] = []
+
+    def send(self, commands: str) -> bytes:
+        self.sent.append(commands)
+        return super().send(commands)
+
+
+def record_commands(env, episodes: int) -> list[list[str]]:
+    """The reference solution's command strings, step by step, for each seed."""
+    logs = []
     for seed in range(episodes):
         env.reset(seed=seed)
-        line = EnvLine(env)
-        start = time.perf_counter()
+        line = RecordingLine(env)
         home(line)
+        logs.append(line.sent)
+    return logs
+
+
+def measure_home(env, logs: list[list[str]]) -> dict:
+    steps, sim_time, wall = 0, 0.0, 0.0
+    for seed, log in enumerate(logs):
+        env.reset(seed=seed)
+        start = time.perf_counter()
+        for commands in log:
+            env.step(commands)
         wall += time.perf_counter() - start
-        steps += line.steps
-        sim_time += line.info["time"]
-    env.close()
+        steps += len(log)
+        sim_time += env.unwrapped.controller.time
     return {"steps": steps, "sim_seconds": sim_time, "wall_seconds": wall,
             "steps_per_second": steps / wall, "real_time_factor": sim_time / wall}
 
 
-def measure_ceiling(substeps: int) -> dict:
-    env = gymnasium.make("RhinoGym/Home-v0")
+def record_motor_commands(env, logs: list[list[str]]) -> list[list[tuple[int, list[float]]]]:
+    """Each episode's joint-motor commands as (substep index, velocities), from the servo."""
+    traces = []
+    original = p.setJointMotorControlArray
+    for seed, log in enumerate(logs):
+        env.reset(seed=seed)
+        world = env.unwrapped.world
+        trace: list[tuple[int, list[float]]] = []
+        counter = {"substeps": 0}
+
+        def recording(*args, **kwargs):
+            trace.append((counter["substeps"], list(kwargs["targetVelocities"])))
+            return original(*args, **kwargs)
+
+        original_step = p.stepSimulation
+
+        def counting(*args, **kwargs):
+            counter["substeps"] += 1
+            return original_step(*args, **kwargs)
+
+        p.setJointMotorControlArray, p.stepSimulation = recording, counting
+        try:
+            for commands in log:
+                env.step(commands)
+        finally:
+            p.setJointMotorControlArray, p.stepSimulation = original, original_step
+        traces.append((trace, counter["substeps"], world))
+    return [(trace, total) for trace, total, _ in traces]
+
+
+def measure_ceiling_same_motion(env, traces) -> dict:
+    substeps_total, wall = 0, 0.0
+    period = env.unwrapped.substeps
+    for seed, (trace, total) in enumerate(traces):
+        env.reset(seed=seed)
+        world = env.unwrapped.world
+        arm, joints, cid = world.arm, world.arm_joints + world.finger_joints, world.client
+        forces = env.unwrapped.servo.forces
+        commands = iter(trace)
+        upcoming = next(commands, None)
+        start = time.perf_counter()
+        for substep in range(total):
+            while upcoming is not None and upcoming[0] == substep:
+                p.setJointMotorControlArray(arm, joints, p.VELOCITY_CONTROL,
+                                            targetVelocities=upcoming[1], forces=forces,
+                                            physicsClientId=cid)
+                upcoming = next(commands, None)
+            p.stepSimulation(physicsClientId=cid)
+        wall += time.perf_counter() - start
+        substeps_total += total
+    sim_time = substeps_total * env.unwrapped.world.time_step
+    return {"substeps": substeps_total, "sim_seconds": sim_time, "wall_seconds": wall,
+            "steps_per_second": substeps_total / period / wall, "real_time_factor": sim_time / wall}
+
+
+def measure_ceiling_idle(env, substeps: int) -> dict:
     env.reset(seed=0)
     world = env.unwrapped.world
     start = time.perf_counter()
@@ -51,10 +134,9 @@ def measure_ceiling(substeps: int) -> dict:
         p.stepSimulation(physicsClientId=world.client)
     wall = time.perf_counter() - start
     sim_time = substeps * world.time_step
-    period = env.unwrapped.substeps
-    env.close()
     return {"substeps": substeps, "sim_seconds": sim_time, "wall_seconds": wall,
-            "steps_per_second": substeps / period / wall, "real_time_factor": sim_time / wall}
+            "steps_per_second": substeps / env.unwrapped.substeps / wall,
+            "real_time_factor": sim_time / wall}
 
 
 def measure_panda(steps: int) -> dict | None:
@@ -77,22 +159,26 @@ def measure_panda(steps: int) -> dict | None:
             "steps_per_second": steps / wall, "real_time_factor": steps * dt / wall}
 
 
-def main(argv: list[str] | None = None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--episodes", type=int, default=8, help="Home-v0 episodes")
-    parser.add_argument("--ceiling-substeps", type=int, default=48_000)
-    parser.add_argument("--panda-steps", type=int, default=2_000)
-    parser.add_argument("--out", type=Path, default=RESULTS)
-    args = parser.parse_args(argv)
-
-    home_figures = measure_home(args.episodes)
-    ceiling = measure_ceiling(args.ceiling_substeps)
-    panda = measure_panda(args.panda_steps) if args.panda_steps else None
+def run(episodes: int = 8, idle_substeps: int = 24_000, panda_steps: int = 2_000,
+        out: Path = RESULTS) -> dict:
+    env = gymnasium.make("RhinoGym/Home-v0")
+    logs = record_commands(env, episodes)
+    home_figures = measure_home(env, logs)
+    traces = record_motor_commands(env, logs)
+    same_motion = measure_ceiling_same_motion(env, traces)
+    idle = measure_ceiling_idle(env, idle_substeps)
+    env.close()
+    panda = measure_panda(panda_steps) if panda_steps else None
     result = {
         "machine": {"python": platform.python_version(), "processor": platform.machine(),
                     "pybullet_api": p.getAPIVersion()},
-        "home_v0": home_figures, "raw_pybullet_ceiling": ceiling, "panda_reach_v3": panda,
-        "env_fraction_of_ceiling": home_figures["real_time_factor"] / ceiling["real_time_factor"],
+        "workload": f"HOME reference solution, seeds 0..{episodes - 1}, replayed",
+        "home_v0": home_figures,
+        "raw_ceiling_same_motion": same_motion,
+        "raw_ceiling_idle": idle,
+        "panda_reach_v3": panda,
+        "env_fraction_of_ceiling": home_figures["real_time_factor"] / same_motion["real_time_factor"],
+        "env_fraction_of_idle_ceiling": home_figures["real_time_factor"] / idle["real_time_factor"],
     }
     if panda:
         result["rtf_ratio_home_over_panda"] = (home_figures["real_time_factor"]
@@ -101,22 +187,33 @@ def main(argv: list[str] | None = None) -> dict:
         "within_30_percent_of_ceiling": result["env_fraction_of_ceiling"] >= 0.7,
         "at_least_4x_panda": (result["rtf_ratio_home_over_panda"] >= 4.0) if panda else None,
     }
-    print(f"{'':24}{'steps/s':>12}{'real-time factor':>20}")
-    rows = [("Home-v0", home_figures), ("raw PyBullet ceiling", ceiling),
-            ("PandaReach-v3", panda)]
+    print(f"{'':32}{'steps/s':>10}{'real-time factor':>20}")
+    rows = [("Home-v0", home_figures), ("raw ceiling, same motion", same_motion),
+            ("raw ceiling, idle arm", idle), ("PandaReach-v3", panda)]
     for name, figures in rows:
         if figures is None:
-            print(f"{name:24}{'(panda-gym not installed: pip install .[bench])':>32}")
+            print(f"{name:32}  panda-gym not installed: pip install '.[bench]'")
             continue
-        print(f"{name:24}{figures['steps_per_second']:12.0f}{figures['real_time_factor']:20.1f}")
-    print(f"Home-v0 is {result['env_fraction_of_ceiling']:.1%} of the ceiling (target >= 70%)")
+        print(f"{name:32}{figures['steps_per_second']:10.0f}{figures['real_time_factor']:20.1f}")
+    print(f"Home-v0 runs at {result['env_fraction_of_ceiling']:.1%} of the same-motion ceiling "
+          f"(target >= 70%; {result['env_fraction_of_idle_ceiling']:.1%} of the idle one)")
     if panda:
-        print(f"Home-v0 real-time factor is {result['rtf_ratio_home_over_panda']:.1f}x "
+        print(f"Home-v0's real-time factor is {result['rtf_ratio_home_over_panda']:.1f}x "
               f"PandaReach-v3's (target >= 4x)")
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=2) + "\n")
-    print(f"results written to {args.out}")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n")
+    print(f"results written to {out}")
     return result
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=8, help="Home-v0 episodes")
+    parser.add_argument("--idle-substeps", type=int, default=24_000)
+    parser.add_argument("--panda-steps", type=int, default=2_000, help="0 skips panda-gym")
+    parser.add_argument("--out", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+    return run(args.episodes, args.idle_substeps, args.panda_steps, args.out)
 
 
 if __name__ == "__main__":

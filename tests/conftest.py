@@ -34,7 +34,7 @@ class Rig:
         self.servo = ServoLoop(self.world, self.controller)
 
     def run(self, seconds: float) -> None:
-        self.servo.run(round(seconds / self.world.time_step))
+        self.servo.run(max(1, round(seconds / self.world.time_step)))
 
     def send(self, command: str) -> bytes:
         result = self.controller.execute(command)

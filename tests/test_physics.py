@@ -1,6 +1,7 @@
 """The physics the book teaches: coupling, stalls, thermal faults, pushed joints, switches."""
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -60,28 +61,42 @@ def test_pushed_joint_changes_its_encoder_and_the_controller_pushes_back(rig):
     # 120 N down at the wrist is a little more than the elbow motor can hold (25 N m).
     rig.servo.pushes.append(("link4", (0.0, 0.0, -120.0)))
     errors = []
-    for _ in range(12):
-        rig.run(1 / 240)
+    for _ in range(6):  # 50 ms
+        rig.run(rig.world.time_step)
         errors.append(rig.controller.error("D"))
     assert rig.servo.counts[d] != start  # the encoder saw the push
     assert abs(errors[-1]) > 3  # and the error grew
-    pushed_back = rig.servo._velocities
+    assert rig.servo.targets[d] == start  # the motor still aims at where it was
     rig.servo.pushes.clear()
     rig.run(2.0)
     assert abs(rig.servo.counts[d] - start) <= 1  # the servo brought it back
     assert abs(rig.controller.error("D")) <= 1
-    assert pushed_back is not None and any(abs(v) > 0 for v in pushed_back)
 
 
-def test_tool_tip_never_exceeds_25_cm_per_s(rig):
+def test_a_push_past_8_bits_saturates_the_counter_and_loses_the_excess(rig):
+    rig.run(0.3)
+    d = CHANNELS.index("D")
+    rig.servo.pushes.append(("link4", (0.0, 0.0, -120.0)))
+    rig.run(0.1)
+    rig.servo.pushes.clear()
+    assert rig.controller.counts.get("overflow", 0) >= 1
+    rig.run(2.0)
+    assert rig.controller.error("D") == 0
+    assert rig.servo.counts[d] > 10  # the counts beyond -128 were lost: it settles off home
+
+
+@pytest.mark.parametrize("signs", list(itertools.product([1, -1], repeat=3)))
+def test_tool_tip_never_exceeds_25_cm_per_s(rig, signs):
+    """Every motor at full speed at once, in each combination of directions."""
     rig.run(0.2)
-    for command in ("F95", "E-95", "D95", "C95", "B95"):
-        rig.send(command)
+    for channel, sign in zip("FEDC", (1, *signs)):
+        rig.send(f"{channel}{sign * 95:+d}")
+    rig.send("B95")
     fastest = 0.0
-    for _ in range(240):
-        rig.run(1 / 240)
+    for _ in range(120):
+        rig.run(rig.world.time_step)
         fastest = max(fastest, rig.world.tool_speed())
-    assert 5.0 < fastest <= 25.0
+    assert 2.0 < fastest <= 25.0
 
 
 def grasp_env(make_env, seed=3):

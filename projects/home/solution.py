@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from rhino_gym.envs.line import Line
 
 MOTORS = "FEDCB"
-SEARCH_RATE = {"F": 1.4, "E": 3.5, "D": 3.5, "C": 4.0, "B": 3.8}  # counts per 50 ms step
+SEARCH_RATE = {"F": 1.1, "E": 3.0, "D": 3.0, "C": 3.0, "B": 3.8}  # counts per 50 ms step
 LEGS = (60, -130, 200, -280, 360)  # zig-zag turning points, counts from the start
 STALLED_ERROR = 40  # an error this big while searching means a mechanical stop: turn
 

@@ -26,12 +26,14 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 from rhino_gym.controller.protocol import (
-    CHANNELS, Aux, Inquiry, Move, Output, ProtocolError, Question, Reset, Stop, parse,
+    CHANNELS, Aux, Inquiry, Move, Output, ProtocolError, Question, Reset, Stop, parse_cached,
 )
 
 COUNTER_MIN, COUNTER_MAX = -128, 127
 REPLY_BASE = 32
 MAX_REPLY_ERROR = 95
+CHANNEL_INDEX = {channel: index for index, channel in enumerate(CHANNELS)}
+REPLY_BYTES = [bytes([value]) for value in range(256)]
 
 
 @dataclass(frozen=True)
@@ -44,7 +46,7 @@ class Event:
     message: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Result:
     """What one command did: its reply bytes and, if refused, why."""
 
@@ -87,6 +89,9 @@ class MarkIII:
         self.inputs = [1] * 8  # levels of input lines 1..8; 1 = open
         self.reset_all()
         self.time = 0.0
+        self._handlers = {Move: self._move, Question: self._question, Stop: self._stop,
+                          Inquiry: self._inquire, Aux: self._aux, Output: self._output,
+                          Reset: self._reset}
 
     # -- state -------------------------------------------------------------------------------
     def reset_all(self) -> None:
@@ -96,7 +101,7 @@ class MarkIII:
         self.aux = [False, False]
 
     def error(self, channel: str) -> int:
-        return self.channels[CHANNELS.index(channel)].error
+        return self.channels[CHANNEL_INDEX[channel]].error
 
     def errors(self) -> list[int]:
         return [state.error for state in self.channels]
@@ -114,45 +119,45 @@ class MarkIII:
     # -- commands ----------------------------------------------------------------------------
     def execute(self, text: str) -> Result:
         """Run one command; a bad one changes nothing and is reported, never raised."""
-        try:
-            command = parse(text)
-        except ProtocolError as exc:
-            self._report("protocol-error", None, str(exc))
-            return Result(text, error=str(exc))
-        return self._run(text, command)
+        command = parse_cached(text)
+        if isinstance(command, ProtocolError):
+            self._report("protocol-error", None, str(command))
+            return Result(text, error=str(command))
+        return self._handlers[type(command)](text, command)
 
-    def _run(self, text: str, command: object) -> Result:
-        if isinstance(command, Move):
-            return self._move(text, command)
-        if isinstance(command, Question):
-            magnitude = abs(self.error(command.channel))
-            if magnitude > MAX_REPLY_ERROR:
-                warning = (f"{command.channel}? error {magnitude} exceeds {MAX_REPLY_ERROR}: "
-                           f"answered {REPLY_BASE + MAX_REPLY_ERROR}")
-                self._report("question-saturated", command.channel, warning)
-                return Result(text, bytes([REPLY_BASE + MAX_REPLY_ERROR]), warning=warning)
-            return Result(text, bytes([REPLY_BASE + magnitude]))
-        if isinstance(command, Stop):
-            self._clear(CHANNELS.index(command.channel), zero=True, why="stop")
-            return Result(text)
-        if isinstance(command, Inquiry):
-            return Result(text, bytes([self.inquiry(command.register)]))
-        if isinstance(command, Aux):
-            self.aux[command.port - 1] = command.on
-            return Result(text)
-        if isinstance(command, Output):
-            self.outputs[command.line - 1] = command.high
-            return Result(text)
-        if isinstance(command, Reset):
-            for index in range(len(CHANNELS)):
-                self._clear(index, zero=True, why="reset")
-            self.reset_all()
-            self._report("reset", None, "controller reset")
-            return Result(text)
-        raise AssertionError(f"unhandled command {command!r}")  # parse() returns only the above
+    def _question(self, text: str, command: Question) -> Result:
+        magnitude = abs(self.channels[CHANNEL_INDEX[command.channel]].error)
+        if magnitude > MAX_REPLY_ERROR:
+            warning = (f"{command.channel}? error {magnitude} exceeds {MAX_REPLY_ERROR}: "
+                       f"answered {REPLY_BASE + MAX_REPLY_ERROR}")
+            self._report("question-saturated", command.channel, warning)
+            return Result(text, REPLY_BYTES[REPLY_BASE + MAX_REPLY_ERROR], warning=warning)
+        return Result(text, REPLY_BYTES[REPLY_BASE + magnitude])
+
+    def _stop(self, text: str, command: Stop) -> Result:
+        self._clear(CHANNEL_INDEX[command.channel], zero=True, why="stop")
+        return Result(text)
+
+    def _inquire(self, text: str, command: Inquiry) -> Result:
+        return Result(text, REPLY_BYTES[self.inquiry(command.register)])
+
+    def _aux(self, text: str, command: Aux) -> Result:
+        self.aux[command.port - 1] = command.on
+        return Result(text)
+
+    def _output(self, text: str, command: Output) -> Result:
+        self.outputs[command.line - 1] = command.high
+        return Result(text)
+
+    def _reset(self, text: str, command: Reset) -> Result:
+        for index in range(len(CHANNELS)):
+            self._clear(index, zero=True, why="reset")
+        self.reset_all()
+        self._report("reset", None, "controller reset")
+        return Result(text)
 
     def _move(self, text: str, move: Move) -> Result:
-        index = CHANNELS.index(move.channel)
+        index = CHANNEL_INDEX[move.channel]
         state = self.channels[index]
         new = state.error + move.counts
         if not COUNTER_MIN <= new <= COUNTER_MAX:

@@ -106,6 +106,27 @@ def parse(text: str) -> Command:
     raise ProtocolError(f"unknown command {command!r}")
 
 
+_PARSED: dict[str, Command | ProtocolError] = {}
+_PARSED_LIMIT = 4096
+
+
+def parse_cached(text: str) -> Command | ProtocolError:
+    """parse() with a bounded memo: programs send the same few commands over and over.
+
+    Returns the error instead of raising it, since the hot path only reports it.
+    """
+    found = _PARSED.get(text)
+    if found is None:
+        try:
+            found = parse(text)
+        except ProtocolError as exc:
+            found = exc
+        if len(_PARSED) >= _PARSED_LIMIT:
+            _PARSED.clear()
+        _PARSED[text] = found
+    return found
+
+
 def split_commands(text: str) -> list[str]:
     """Split a step's text into commands at CR, LF or CRLF; empty lines are dropped.
 

@@ -54,7 +54,6 @@ class Gripper:
 
 @dataclass(frozen=True)
 class Servo:
-    slow_band: int  # counts: below this error the drive slows linearly
     stall_min_error: int  # counts: a smaller error never counts as a stall
     stall_detect: float  # s without encoder motion before a stall is declared
     thermal_limit: float  # s of continuous stall before a thermal fault
@@ -155,7 +154,7 @@ def load_robot(name_or_path: str | Path = "rhino_xr3") -> RobotSpec:
         if any(m.channel == gripper.channel for m in motors):
             raise g.error("channel", f"channel {gripper.channel} already drives an arm motor")
     s = top.sub("servo")
-    servo = Servo(int(s.number("slow_band", low=1)), int(s.number("stall_min_error", low=1)),
+    servo = Servo(int(s.number("stall_min_error", low=1)),
                   s.number("stall_detect", low=0.0), s.number("thermal_limit", low=0.0))
     return RobotSpec(name, path, tuple(rows), coupling, tuple(motors), gripper, servo)
 

@@ -1,16 +1,19 @@
-"""The servo loop: each physics substep turns error counters into motor motion.
+"""The servo: error counters drive the motors, in motor space, through PyBullet's joint motors.
 
-Per substep: read the joints, form motor angles phi = C q, turn them into
-encoder counts, tell the controller how far each encoder moved (which updates
-its error counters), read back the drive, and command each motor's speed:
-full speed while the error is large, slowing linearly inside `slow_band`
-counts, zero at a mechanical stop. Joint speeds follow from q' = C^-1 phi'.
-A joint pushed by an outside force moves its encoder, so its error grows and
-the drive pushes back.
+The Mark III drives each motor until its encoder has moved by the error
+counter. Every servo period (`servo_substeps` physics substeps) this loop reads
+the joints, forms motor angles phi = C q and encoder counts, tells the
+controller how far each encoder moved (which updates its error counters, stall
+timers and limit switches), and gives each motor the speed that would bring it
+onto its target count by the next servo period, capped at the motor's speed
+and zero against a mechanical stop. Joint speeds follow from q' = C^-1 phi',
+so each motor moves on its own exactly as the chains make it (E alone turns q2
+and q3 together). PyBullet's velocity motors hold those speeds through the
+substeps within each motor's torque; a joint pushed harder than that moves its
+encoder and the next servo period drives it back.
 
-This is the hot path (it must stay within 30% of bare stepSimulation), so it
-uses plain floats, and the coupling matrix and its inverse are compiled once
-into small functions instead of being multiplied out each substep.
+Python runs once per servo period, not every substep: that is what lets the
+env run within 30% of bare stepSimulation (benchmarks/throughput.py).
 """
 from __future__ import annotations
 
@@ -20,7 +23,10 @@ import numpy as np
 import pybullet as p
 
 from rhino_gym.controller import CHANNELS, MarkIII
+from rhino_gym.kinematics.coupling import round_count
 from rhino_gym.sim.world import CM, World
+
+POSITION_GAIN = 0.2  # PyBullet position-motor gain: settles a count in about 0.1 s
 
 
 def compile_linear_map(matrix: np.ndarray) -> Callable[[Sequence[float]], tuple[float, ...]]:
@@ -33,97 +39,94 @@ def compile_linear_map(matrix: np.ndarray) -> Callable[[Sequence[float]], tuple[
 
 
 class ServoLoop:
-    """Couples one World and one MarkIII, one physics substep at a time."""
+    """Couples one World and one MarkIII."""
 
-    def __init__(self, world: World, controller: MarkIII) -> None:
+    def __init__(self, world: World, controller: MarkIII, servo_substeps: int = 3) -> None:
         robot = world.robot
         self.world = world
         self.controller = controller
-        self.dt = world.time_step
+        self.servo_substeps = servo_substeps
+        self.period = servo_substeps * world.time_step
         self._phi_of_q = compile_linear_map(robot.coupling)
         self._qdot_of_phidot = compile_linear_map(robot.coupling_inverse)
-        # per arm motor, in axis order: channel, phi at hard home, counts per rad, switch window
-        self._encoders = [(CHANNELS.index(m.channel), float(robot.phi_home[m.axis - 1]),
-                           1.0 / m.rad_per_count, m.switch_window[0], m.switch_window[1])
-                          for m in robot.motors]
-        self._drives = [(CHANNELS.index(m.channel), m.max_speed, m.limits[0], m.limits[1])
+        # per arm motor, in axis order: channel, phi at hard home, rad per count, speed, stops,
+        # switch window
+        self._motors = [(CHANNELS.index(m.channel), float(robot.phi_home[m.axis - 1]),
+                         m.rad_per_count, m.max_speed, m.limits[0], m.limits[1], m.switch_window)
                         for m in robot.motors]
         grip = robot.gripper
         self._grip = None
         if grip is not None:
-            self._grip = (CHANNELS.index(grip.channel), 0.5 / (grip.cm_per_count * CM),
-                          grip.switch_window[0], grip.switch_window[1], grip.max_speed * CM)
-        self.band = float(robot.servo.slow_band)
+            self._grip = (CHANNELS.index(grip.channel), grip.cm_per_count * CM,
+                          grip.max_speed * CM, grip.switch_window)
         self.joints = world.arm_joints + world.finger_joints
         self.forces = [m.max_torque for m in robot.motors] + ([grip.max_force] * 2 if grip else [])
         self.counts = [0] * 8  # encoder counts from hard home, by channel
+        self.targets = [0] * 8  # counts each motor is driven toward: encoder + drive error
         self._velocities: list[float] | None = None
         self.pushes: list[tuple[str, tuple[float, float, float]]] = []
         self.sync()
 
+    def _positions(self) -> list[float]:
+        return [s[0] for s in p.getJointStates(self.world.arm, self.joints,
+                                               physicsClientId=self.world.client)]
+
+    def _read(self, positions: list[float]) -> tuple[tuple[float, ...], list[int]]:
+        """Motor angles and encoder counts (by channel) of joint positions."""
+        phi = self._phi_of_q(positions)
+        counts = [0] * 8
+        for angle, (channel, home, per_count, *_rest) in zip(phi, self._motors):
+            counts[channel] = round_count((angle - home) / per_count)
+        if self._grip is not None:
+            counts[self._grip[0]] = round_count((positions[5] + positions[6]) * 0.5
+                                                / self._grip[1])
+        return phi, counts
+
+    def _update_switches(self) -> None:
+        closed, counts = self.controller.switch_closed, self.counts
+        for channel, *_mid, window in self._motors:
+            closed[channel] = window[0] <= counts[channel] <= window[1]
+        if self._grip is not None:
+            channel, window = self._grip[0], self._grip[3]
+            closed[channel] = window[0] <= counts[channel] <= window[1]
+
     def sync(self) -> None:
         """Re-read the encoders without reporting motion (after a teleport or reset)."""
-        self.counts = [0] * 8
+        positions = self._positions()
+        _, self.counts = self._read(positions)
         self._velocities = None
-        self._read(report=False)
+        self._update_switches()
+        self._drive(positions)
 
-    def _read(self, report: bool) -> tuple[list[float], list[int]]:
-        """Joint positions and each channel's encoder motion since the last read."""
-        world = self.world
-        positions = [s[0] for s in p.getJointStates(world.arm, self.joints,
-                                                    physicsClientId=world.client)]
+    def update(self, dt: float) -> None:
+        """One servo period: report encoder motion over dt, then set the motor speeds."""
+        positions = self._positions()
+        _, counts = self._read(positions)
+        deltas = [new - old for new, old in zip(counts, self.counts)]
+        self.counts = counts
+        self.controller.process(dt, deltas)
+        self._update_switches()
+        self._drive(positions)
+
+    def _drive(self, positions: list[float]) -> None:
+        """Speeds that land each motor on its target count one servo period from now."""
+        drive = self.controller.drive()
+        self.targets = [count + error for count, error in zip(self.counts, drive)]
         phi = self._phi_of_q(positions)
-        counts, closed = self.counts, self.controller.switch_closed
-        deltas = [0] * 8
-        for angle, (channel, home, per_rad, low, high) in zip(phi, self._encoders):
-            x = (angle - home) * per_rad
-            count = int(x + 0.5) if x >= 0 else -int(-x + 0.5)  # as kinematics.round_count
-            if count != counts[channel] or not report:
-                deltas[channel] = count - counts[channel]
-                counts[channel] = count
-                closed[channel] = low <= count <= high
-        if self._grip is not None:
-            channel, per_m, low, high, _ = self._grip
-            x = (positions[5] + positions[6]) * per_m
-            count = int(x + 0.5) if x >= 0 else -int(-x + 0.5)
-            if count != counts[channel] or not report:
-                deltas[channel] = count - counts[channel]
-                counts[channel] = count
-                closed[channel] = low <= count <= high
-        return positions, deltas
-
-    def substep(self) -> None:
-        """One physics substep of the servo loop."""
-        world, controller = self.world, self.controller
-        positions, deltas = self._read(report=True)
-        controller.process(self.dt, deltas)
-        drive = controller.drive()
-        if any(drive) or self._velocities is None or any(self._velocities):
-            self._command(positions, drive)
-        for link, force in self.pushes:
-            world.push(link, force)
-        p.stepSimulation(physicsClientId=world.client)
-
-    def _command(self, positions: list[float], drive: list[int]) -> None:
-        band = self.band
-        phi = None
+        period = self.period
         rates = []
-        for axis, (channel, vmax, low, high) in enumerate(self._drives):
-            error = drive[channel]
-            rate = 0.0
-            if error:
-                rate = vmax * (1.0 if error >= band else -1.0 if error <= -band else error / band)
-                if phi is None:
-                    phi = self._phi_of_q(positions)
-                if (rate > 0 and phi[axis] >= high) or (rate < 0 and phi[axis] <= low):
-                    rate = 0.0  # against the mechanical stop: the motor stalls
+        for angle, (channel, home, per_count, vmax, low, high, _) in zip(phi, self._motors):
+            goal = home + self.targets[channel] * per_count
+            rate = max(-vmax, min(vmax, (goal - angle) / period))
+            if (rate > 0 and angle >= high) or (rate < 0 and angle <= low):
+                rate = 0.0  # against the mechanical stop: the motor stalls
             rates.append(rate)
         velocities = list(self._qdot_of_phidot(rates))
         if self._grip is not None:
-            error = drive[self._grip[0]]
-            speed = self._grip[4] * (1.0 if error >= band else -1.0 if error <= -band
-                                     else error / band)
-            velocities += [speed, speed]
+            channel, per_count, vmax, _ = self._grip
+            goal = self.targets[channel] * per_count
+            for finger in positions[5:7]:
+                velocities.append(max(-vmax, min(vmax, (goal - finger) / period)))
         if velocities != self._velocities:
             p.setJointMotorControlArray(self.world.arm, self.joints, p.VELOCITY_CONTROL,
                                         targetVelocities=velocities, forces=self.forces,
@@ -131,5 +134,15 @@ class ServoLoop:
             self._velocities = velocities
 
     def run(self, substeps: int) -> None:
-        for _ in range(substeps):
-            self.substep()
+        """Advance the physics by `substeps`, with a servo update every servo period."""
+        world = self.world
+        cid = world.client
+        done = 0
+        while done < substeps:
+            chunk = min(self.servo_substeps, substeps - done)
+            for _ in range(chunk):
+                for link, force in self.pushes:
+                    world.push(link, force)
+                p.stepSimulation(physicsClientId=cid)
+            done += chunk
+            self.update(chunk * world.time_step)

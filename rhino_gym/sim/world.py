@@ -17,7 +17,9 @@ from rhino_gym.robots import RobotSpec
 from rhino_gym.workcells import Block, WorkcellSpec
 
 CM = 0.01
-TIME_STEP = 1.0 / 240.0
+TIME_STEP = 1.0 / 120.0  # physics substep, s
+PAD_STIFFNESS = 2000.0
+PAD_DAMPING = 20.0
 
 
 def urdf_path(name: str = "rhino_xr3.urdf") -> str:
@@ -74,8 +76,10 @@ class World:
         self.tool_link = self.links["tool_tip"]
         self.finger_links = [self.links["finger_left"], self.links["finger_right"]]
         for link in self.finger_links:
-            # The friction anchor stops a squeezed block from creeping and tipping out.
+            # Rubber pads: a compliant contact (stiffness N/m, damping N s/m) holds a squeezed
+            # block steady, and the friction anchor stops it creeping and tipping out.
             p.changeDynamics(self.arm, link, lateralFriction=1.2, frictionAnchor=1,
+                             contactStiffness=PAD_STIFFNESS, contactDamping=PAD_DAMPING,
                              physicsClientId=cid)
         for joint in self.arm_joints + self.finger_joints:
             p.changeDynamics(self.arm, joint, linearDamping=0, angularDamping=0, jointDamping=0.0,
@@ -97,7 +101,9 @@ class World:
                                      physicsClientId=cid)
         body = p.createMultiBody(block.mass, shape, visual, self._block_base(block),
                                  p.getQuaternionFromEuler([0, 0, block.yaw]), physicsClientId=cid)
-        p.changeDynamics(body, -1, lateralFriction=0.9, physicsClientId=cid)
+        # Resting blocks may sleep: a sleeping body costs the solver nothing until touched.
+        p.changeDynamics(body, -1, lateralFriction=0.9,
+                         activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=cid)
         self.blocks[block.name] = body
         self._block_specs[block.name] = block
 
