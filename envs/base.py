@@ -93,7 +93,7 @@ class RhinoEnv(gym.Env):
             channels += self.robot.gripper.channel
         self.controller = MarkIII(channels, ServoTiming(servo.stall_min_error, servo.stall_detect,
                                                         servo.thermal_limit))
-        self.servo = ServoLoop(self.world, self.controller)
+        self.servo = ServoLoop(self.world, self.controller, servo_substeps=substeps)
         self.status_options = StatusOptions()
         self.action_space = (spaces.Text(MAX_COMMAND_LENGTH, min_length=0, charset=COMMAND_CHARSET)
                              if action_mode == "text" else
@@ -117,7 +117,8 @@ class RhinoEnv(gym.Env):
     def _task_features(self) -> np.ndarray:
         return np.zeros(0, np.float32)
 
-    def _reward(self) -> float:
+    def _reward(self, success: bool) -> float:
+        """This step's reward; `success` is this step's _is_success(), computed once."""
         return 0.0
 
     def _is_success(self) -> bool:
@@ -138,8 +139,7 @@ class RhinoEnv(gym.Env):
         self.world.set_arm(layout.q, layout.finger)
         self.controller.reset_all()
         self.controller.time = 0.0
-        self.controller.events.clear()
-        self.controller.counts.clear()
+        self.controller.clear_events()
         self._events_seen = 0
         self.servo.sync()
         self._start_counts = list(self.servo.counts)
@@ -176,7 +176,7 @@ class RhinoEnv(gym.Env):
         self._observe_events(self._step_events)
         success = self._is_success()
         failure = self._failure()
-        reward = self._reward()
+        reward = self._reward(success)
         info = self._info(success=success, failure=failure)
         if self.render_mode == "human":
             self.render()
@@ -229,11 +229,13 @@ class RhinoEnv(gym.Env):
 
     def new_events(self) -> list:
         """Controller events since the last call (stalls, faults, overflows, errors)."""
-        events = list(self.controller.events)
-        total = sum(self.controller.counts.values())
-        fresh = events[max(0, len(events) - (total - self._events_seen)):]
+        total = self.controller.event_total
+        fresh = total - self._events_seen
+        if not fresh:
+            return []
         self._events_seen = total
-        return fresh
+        events = self.controller.events
+        return list(events)[-min(fresh, len(events)):]
 
     def _info(self, success: bool | None = None, failure: str | None = None) -> dict[str, Any]:
         c = self.controller

@@ -85,7 +85,7 @@ class GraspEnv(RhinoEnv):
     def _failure(self) -> str | None:
         return "thermal fault on the gripper motor" if self.thermal_seen else None
 
-    def _reward(self) -> float:
-        if self._is_success():
+    def _reward(self, success: bool) -> float:
+        if success:
             return 1.0
         return -1.0 if self.thermal_seen else -0.001

@@ -49,9 +49,10 @@ class HomeEnv(RhinoEnv):
         """True counts from hard home of each arm motor (F, E, D, C, B): ground truth."""
         return [self.servo.counts[CHANNELS.index(m.channel)] for m in self.robot.motors]
 
-    def _reward(self) -> float:
-        distance = float(np.mean(np.abs(self.home_offsets()))) / 100.0
-        return -distance + (10.0 if self._is_success() else 0.0)
+    def _reward(self, success: bool) -> float:
+        offsets = self.home_offsets()
+        distance = sum(abs(o) for o in offsets) / len(offsets) / 100.0
+        return -distance + (10.0 if success else 0.0)
 
     def _is_success(self) -> bool:
         c = self.controller

@@ -10,6 +10,9 @@ from dataclasses import dataclass
 from rhino_gym.controller import CHANNELS, MarkIII
 
 
+_ERRORS_FORMAT = " ".join(f"{c}{{:+d}}" for c in CHANNELS)
+
+
 @dataclass
 class StatusOptions:
     time: bool = True
@@ -26,7 +29,7 @@ def status_line(controller: MarkIII, options: StatusOptions = StatusOptions(),
     if options.time:
         parts.append(f"t={controller.time:7.2f}")
     if options.errors:
-        parts.append(" ".join(f"{c}{e:+d}" for c, e in zip(CHANNELS, controller.errors())))
+        parts.append(_ERRORS_FORMAT.format(*controller.errors()))
     if options.switches:
         closed = "".join(c for c, shut in zip(CHANNELS, controller.switch_closed) if shut)
         parts.append(f"sw:{closed or '-'}")

@@ -84,7 +84,8 @@ class MarkIII:
         self.motor_mask = [c in motor_channels for c in CHANNELS]
         self.timing = timing
         self.events: deque[Event] = deque(maxlen=history)
-        self.counts: dict[str, int] = {}
+        self.counts: dict[str, int] = {}  # events reported, by kind
+        self.event_total = 0  # events reported since construction (the deque keeps the last few)
         self.switch_closed = [False] * 8  # set by the sim; index by channel
         self.inputs = [1] * 8  # levels of input lines 1..8; 1 = open
         self.reset_all()
@@ -112,9 +113,16 @@ class MarkIII:
     def thermal(self) -> list[bool]:
         return [state.thermal for state in self.channels]
 
+    def clear_events(self) -> None:
+        """Forget every reported event (a new episode)."""
+        self.events.clear()
+        self.counts.clear()
+        self.event_total = 0
+
     def _report(self, kind: str, channel: str | None, message: str) -> None:
         self.events.append(Event(self.time, kind, channel, message))
         self.counts[kind] = self.counts.get(kind, 0) + 1
+        self.event_total += 1
 
     # -- commands ----------------------------------------------------------------------------
     def execute(self, text: str) -> Result:

@@ -13,7 +13,10 @@ substeps within each motor's torque; a joint pushed harder than that moves its
 encoder and the next servo period drives it back.
 
 Python runs once per servo period, not every substep: that is what lets the
-env run within 30% of bare stepSimulation (benchmarks/throughput.py).
+env run within 30% of bare stepSimulation (benchmarks/throughput.py). The envs
+use their control period (50 ms) as the servo period, so a program sees every
+step's motion complete as it would on the real controller; the default here,
+25 ms, is for direct use of the sim.
 """
 from __future__ import annotations
 
@@ -23,7 +26,6 @@ import numpy as np
 import pybullet as p
 
 from rhino_gym.controller import CHANNELS, MarkIII
-from rhino_gym.kinematics.coupling import round_count
 from rhino_gym.sim.world import CM, World
 
 POSITION_GAIN = 0.2  # PyBullet position-motor gain: settles a count in about 0.1 s
@@ -67,66 +69,56 @@ class ServoLoop:
         self.pushes: list[tuple[str, tuple[float, float, float]]] = []
         self.sync()
 
-    def _positions(self) -> list[float]:
-        return [s[0] for s in p.getJointStates(self.world.arm, self.joints,
-                                               physicsClientId=self.world.client)]
-
-    def _read(self, positions: list[float]) -> tuple[tuple[float, ...], list[int]]:
-        """Motor angles and encoder counts (by channel) of joint positions."""
-        phi = self._phi_of_q(positions)
-        counts = [0] * 8
-        for angle, (channel, home, per_count, *_rest) in zip(phi, self._motors):
-            counts[channel] = round_count((angle - home) / per_count)
-        if self._grip is not None:
-            counts[self._grip[0]] = round_count((positions[5] + positions[6]) * 0.5
-                                                / self._grip[1])
-        return phi, counts
-
-    def _update_switches(self) -> None:
-        closed, counts = self.controller.switch_closed, self.counts
-        for channel, *_mid, window in self._motors:
-            closed[channel] = window[0] <= counts[channel] <= window[1]
-        if self._grip is not None:
-            channel, window = self._grip[0], self._grip[3]
-            closed[channel] = window[0] <= counts[channel] <= window[1]
-
     def sync(self) -> None:
         """Re-read the encoders without reporting motion (after a teleport or reset)."""
-        positions = self._positions()
-        _, self.counts = self._read(positions)
         self._velocities = None
-        self._update_switches()
-        self._drive(positions)
+        self._servo(0.0, report=False)
 
     def update(self, dt: float) -> None:
         """One servo period: report encoder motion over dt, then set the motor speeds."""
-        positions = self._positions()
-        _, counts = self._read(positions)
-        deltas = [new - old for new, old in zip(counts, self.counts)]
-        self.counts = counts
-        self.controller.process(dt, deltas)
-        self._update_switches()
-        self._drive(positions)
+        self._servo(dt, report=True)
 
-    def _drive(self, positions: list[float]) -> None:
-        """Speeds that land each motor on its target count one servo period from now."""
-        drive = self.controller.drive()
-        self.targets = [count + error for count, error in zip(self.counts, drive)]
+    def _servo(self, dt: float, report: bool) -> None:
+        """Encoders, controller bookkeeping, switches, then speeds that land each motor on
+        its target count one servo period from now. One pass: this runs every period."""
+        positions = [s[0] for s in p.getJointStates(self.world.arm, self.joints,
+                                                    physicsClientId=self.world.client)]
         phi = self._phi_of_q(positions)
+        old = self.counts
+        counts = [0] * 8
+        for angle, (channel, home, per_count, *_rest) in zip(phi, self._motors):
+            x = (angle - home) / per_count
+            counts[channel] = int(x + 0.5) if x >= 0 else -int(-x + 0.5)  # round_count
+        grip = self._grip
+        if grip is not None:
+            x = (positions[5] + positions[6]) * 0.5 / grip[1]
+            counts[grip[0]] = int(x + 0.5) if x >= 0 else -int(-x + 0.5)
+        self.counts = counts
+        controller = self.controller
+        if report:
+            controller.process(dt, [new - was for new, was in zip(counts, old)])
+        drive = controller.drive()
+        targets = [count + error for count, error in zip(counts, drive)]
+        self.targets = targets
+        closed = controller.switch_closed
         period = self.period
         rates = []
-        for angle, (channel, home, per_count, vmax, low, high, _) in zip(phi, self._motors):
-            goal = home + self.targets[channel] * per_count
-            rate = max(-vmax, min(vmax, (goal - angle) / period))
+        for angle, (channel, home, per_count, vmax, low, high, window) in zip(phi, self._motors):
+            count = counts[channel]
+            closed[channel] = window[0] <= count <= window[1]
+            rate = (home + targets[channel] * per_count - angle) / period
+            rate = vmax if rate > vmax else -vmax if rate < -vmax else rate
             if (rate > 0 and angle >= high) or (rate < 0 and angle <= low):
                 rate = 0.0  # against the mechanical stop: the motor stalls
             rates.append(rate)
         velocities = list(self._qdot_of_phidot(rates))
-        if self._grip is not None:
-            channel, per_count, vmax, _ = self._grip
-            goal = self.targets[channel] * per_count
-            for finger in positions[5:7]:
-                velocities.append(max(-vmax, min(vmax, (goal - finger) / period)))
+        if grip is not None:
+            channel, per_count, vmax, window = grip
+            closed[channel] = window[0] <= counts[channel] <= window[1]
+            goal = targets[channel] * per_count
+            for finger in (positions[5], positions[6]):
+                rate = (goal - finger) / period
+                velocities.append(vmax if rate > vmax else -vmax if rate < -vmax else rate)
         if velocities != self._velocities:
             p.setJointMotorControlArray(self.world.arm, self.joints, p.VELOCITY_CONTROL,
                                         targetVelocities=velocities, forces=self.forces,
