@@ -1,0 +1,46 @@
+"""Short versions of the throughput benchmark and the demo: they run and report real figures."""
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import imageio.v2 as imageio
+import pytest
+
+from rhino_gym.cli import main
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def load_benchmark(name):
+    spec = importlib.util.spec_from_file_location(name, REPO / "benchmarks" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_throughput_benchmark_short_run_writes_its_figures(tmp_path):
+    out = tmp_path / "throughput.json"
+    result = load_benchmark("throughput").run(episodes=1, idle_substeps=600, panda_steps=0,
+                                              out=out)
+    saved = json.loads(out.read_text())
+    assert saved["home_v0"]["steps"] == result["home_v0"]["steps"] > 50
+    # the ceiling replays exactly the env's episodes: same substeps, same sim time
+    assert saved["raw_ceiling_same_motion"]["sim_seconds"] == pytest.approx(
+        saved["home_v0"]["sim_seconds"])
+    for key in ("home_v0", "raw_ceiling_same_motion", "raw_ceiling_idle"):
+        assert saved[key]["real_time_factor"] > 0 and saved[key]["steps_per_second"] > 0
+    assert saved["panda_reach_v3"] is None and saved["targets"]["at_least_4x_panda"] is None
+    assert isinstance(saved["targets"]["within_30_percent_of_ceiling"], bool)
+
+
+def test_demo_homes_the_arm_and_saves_a_gif(tmp_path, capsys):
+    gif = tmp_path / "demo.gif"
+    assert main(["demo", "--seed", "3", "--out", str(gif), "--every", "10"]) == 0
+    out = capsys.readouterr().out
+    assert "HOME seed 3: homed" in out and str(gif) in out
+    assert "t=" in out and "sw:" in out  # the status line was printed as it went
+    frames = imageio.mimread(gif)
+    assert len(frames) > 5 and frames[0].shape == (360, 480, 3)
+    assert (frames[0] != frames[-1]).any()  # the arm moved
