@@ -44,3 +44,11 @@ def test_demo_homes_the_arm_and_saves_a_gif(tmp_path, capsys):
     frames = imageio.mimread(gif)
     assert len(frames) > 5 and frames[0].shape == (360, 480, 3)
     assert (frames[0] != frames[-1]).any()  # the arm moved
+
+
+def test_ik_benchmark_short_run_solves_every_target(tmp_path):
+    result = load_benchmark("ik").run(targets=2000, lm_targets=5, out=tmp_path / "ik.json")
+    saved = json.loads((tmp_path / "ik.json").read_text())
+    assert saved["closed_form"]["solved"] == 2000 == result["targets"]
+    assert saved["closed_form"]["worst_position_error_cm"] < 1e-6
+    assert saved["ikine_LM"]["solved"] == 5 and saved["speedup"] > 0

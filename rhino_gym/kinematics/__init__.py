@@ -11,7 +11,9 @@ from rhino_gym.kinematics.coupling import (
     motor_to_counts,
     motor_to_joint,
 )
+from rhino_gym.kinematics.envelope import envelope_section, plot_envelope
 from rhino_gym.kinematics.forward import dh_matrices, link_frames, tool_configuration, tool_pose
+from rhino_gym.kinematics.interop import to_roboticstoolbox
 from rhino_gym.kinematics.inverse import (
     Status,
     Unreachable,
@@ -24,5 +26,5 @@ __all__ = [
     "counts_to_joint", "counts_to_motor", "joint_to_counts", "joint_to_motor",
     "motor_to_counts", "motor_to_joint", "dh_matrices", "link_frames", "tool_configuration",
     "tool_pose", "Status", "Unreachable", "inverse_kinematics", "inverse_kinematics_batch",
-    "reachable",
+    "reachable", "envelope_section", "plot_envelope", "to_roboticstoolbox",
 ]

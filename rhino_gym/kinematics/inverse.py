@@ -14,7 +14,8 @@ from rhino_gym.kinematics.coupling import joint_to_motor
 from rhino_gym.robots import RobotSpec
 
 SINGULAR_TOL = 1e-6  # |sin q3| or tool radius (cm) below this is refused as singular
-ORIENTATION_TOL = 1e-6  # approach-vector component out of the arm's plane
+ORIENTATION_TOL = 1e-6
+REACH_TOL = 1e-9  # rounding slack on cos q3 before a target counts as out of reach  # approach-vector component out of the arm's plane
 
 
 class Status(IntEnum):
@@ -83,8 +84,9 @@ def _solve_facing(w: np.ndarray, robot: RobotSpec, elbow_up: bool,
     q = np.stack([q1, q2, q3, q4, q5], axis=-1)
 
     off_plane = np.abs(-s1 * w4 + c1 * w5) > ORIENTATION_TOL * np.maximum(norm, 1e-300)
-    status[np.abs(cos3) > 1.0] = Status.OUT_OF_REACH
-    singular = (np.abs(cos3) <= 1.0) & (np.sqrt(np.maximum(0.0, 1 - cos3**2)) < SINGULAR_TOL)
+    status[np.abs(cos3) > 1.0 + REACH_TOL] = Status.OUT_OF_REACH
+    singular = (np.abs(cos3) <= 1.0 + REACH_TOL) & (np.sqrt(np.maximum(0.0, 1 - cos3**2))
+                                                    < SINGULAR_TOL)
     status[(status == 0) & (singular | (radius < SINGULAR_TOL))] = Status.SINGULAR
     status[(status == 0) & (norm == 0)] = Status.BAD_ROLL
     status[(status == 0) & off_plane] = Status.ORIENTATION

@@ -1,0 +1,140 @@
+"""DIRKIN checker: the functions at hidden configurations, the program against the sim's true pose."""
+from __future__ import annotations
+
+import traceback
+from types import ModuleType
+
+import numpy as np
+
+from rhino_gym.envs.base import RhinoEnv
+from rhino_gym.envs.line import EnvLine
+from rhino_gym.grading import Report
+from rhino_gym.kinematics import counts_to_joint, joint_to_motor, tool_configuration
+from rhino_gym.robots import load_robot
+
+MOTORS = "FEDCB"
+CONFIGURATIONS = 20
+MOVES = 3
+
+
+def hidden_counts(rng: np.random.Generator, n: int) -> np.ndarray:
+    """Counts from hard home within a comfortable part of each motor's range."""
+    return rng.integers(-250, 251, size=(n, 5))
+
+
+def safe_moves(rng: np.random.Generator, robot) -> dict[str, int]:
+    """A hidden move from home whose tool tip stays well above the table."""
+    while True:
+        counts = rng.integers(-120, 121, 5)
+        if tool_configuration(counts_to_joint(counts, robot), robot)[2] >= 10.0:
+            return {m: int(n) for m, n in zip(MOTORS, counts)}
+
+
+def _call(function, *args):
+    try:
+        return np.asarray(function(*args), dtype=float), None
+    except Exception:  # noqa: BLE001 - a student's exception is feedback, not a crash
+        return None, traceback.format_exc(limit=3)
+
+
+def check_counts_to_joints(module: ModuleType, report: Report, rng, robot) -> None:
+    cases = hidden_counts(rng, CONFIGURATIONS)
+    passed, notes = 0, []
+    for counts in cases:
+        expected = counts_to_joint(counts, robot)
+        got, error = _call(module.counts_to_joints, counts.tolist())
+        if error:
+            notes.append(f"counts_to_joints({counts.tolist()}) raised:\n{error}")
+            break
+        if got.shape != (5,):
+            notes.append(f"counts_to_joints must return 5 angles, got shape {got.shape}")
+            break
+        if np.abs(got - expected).max() <= 1e-6:
+            passed += 1
+        elif len(notes) < 2:
+            hint = ""
+            if np.allclose(got, joint_to_motor(expected, robot), atol=1e-6):
+                hint = " These are the motor angles phi; the joint angles are q = C^-1 phi."
+            elif np.allclose(np.degrees(got), expected, atol=1e-4) or np.allclose(
+                    got, np.degrees(expected), atol=1e-3):
+                hint = " Check degrees against radians."
+            notes.append(f"counts {counts.tolist()}: expected q = {np.round(expected, 6).tolist()}, "
+                         f"got {np.round(got, 6).tolist()}.{hint}")
+    report.add("counts to joint angles", passed / CONFIGURATIONS, 4.0,
+               f"{passed} of {CONFIGURATIONS} configurations within 1e-6 rad.\n" + "\n".join(notes))
+
+
+def check_joints_to_w(module: ModuleType, report: Report, rng, robot) -> None:
+    cases = counts_to_joint(hidden_counts(rng, CONFIGURATIONS), robot)
+    passed, notes = 0, []
+    for q in cases:
+        expected = tool_configuration(q, robot)
+        got, error = _call(module.joints_to_w, q.tolist())
+        if error:
+            notes.append(f"joints_to_w({np.round(q, 4).tolist()}) raised:\n{error}")
+            break
+        if got.shape != (6,):
+            notes.append(f"joints_to_w must return the 6-vector w, got shape {got.shape}")
+            break
+        position = np.abs(got[:3] - expected[:3]).max()
+        approach = np.abs(got[3:] - expected[3:]).max()
+        if position <= 1e-4 and approach <= 1e-6:
+            passed += 1
+        elif len(notes) < 2:
+            hint = ""
+            unscaled = expected[3:] / np.exp(q[4] / np.pi)
+            if np.allclose(got[3:], unscaled, atol=1e-6):
+                hint = " The approach part must be scaled by exp(q5/pi)."
+            notes.append(f"q = {np.round(q, 4).tolist()}: expected w = "
+                         f"{np.round(expected, 4).tolist()}, got {np.round(got, 4).tolist()} "
+                         f"(position off by {position:.4g} cm, approach by {approach:.3g}).{hint}")
+    report.add("joint angles to w", passed / CONFIGURATIONS, 4.0,
+               f"{passed} of {CONFIGURATIONS} configurations agree.\n" + "\n".join(notes))
+
+
+def check_program(module: ModuleType, report: Report, rng, robot) -> None:
+    passed, notes = 0, []
+    env = RhinoEnv(robot=robot)
+    try:
+        for _ in range(MOVES):
+            moves = safe_moves(rng, robot)
+            env.reset(seed=int(rng.integers(1 << 30)))
+            line = EnvLine(env)
+            got, error = _call(module.report_pose, line, dict(moves))
+            if error:
+                notes.append(f"report_pose(line, {moves}) raised:\n{error}")
+                break
+            truth = tool_configuration(env.world.arm_q(), robot)
+            position = float(np.linalg.norm(got[:3] - truth[:3])) if got.shape == (6,) else np.inf
+            approach = float(np.abs(got[3:] - truth[3:]).max()) if got.shape == (6,) else np.inf
+            if position <= 0.5 and approach <= 0.02:
+                passed += 1
+            else:
+                reached = env.encoder_counts()
+                notes.append(f"moves {moves}: the sim's tool is at w = {np.round(truth, 3).tolist()}, "
+                             f"you reported {np.round(got, 3).tolist()} (position off by "
+                             f"{position:.3g} cm). Encoders moved {dict(zip('ABCDEFGH', reached))}.")
+    finally:
+        env.close()
+    report.add("the program's report against the sim", passed / MOVES, 2.0,
+               f"{passed} of {MOVES} moves reported within 0.5 cm.\n" + "\n".join(notes))
+
+
+def check(module: ModuleType, seed: int) -> Report:
+    """Grade a DIRKIN submission (an imported module) on hidden cases drawn from seed."""
+    robot = load_robot()
+    report = Report("DIRKIN")
+    rng = np.random.default_rng(seed)
+    missing = [name for name in ("counts_to_joints", "joints_to_w", "report_pose")
+               if not callable(getattr(module, name, None))]
+    if missing:
+        report.output = f"The submission does not define {', '.join(missing)}."
+    checks = [("counts_to_joints", check_counts_to_joints, "counts to joint angles", 4.0),
+              ("joints_to_w", check_joints_to_w, "joint angles to w", 4.0),
+              ("report_pose", check_program, "the program's report against the sim", 2.0)]
+    for name, run, title, points in checks:
+        if name in missing:
+            report.add(title, 0.0, points, f"{name} is missing.")
+        else:
+            run(module, report, rng, robot)
+    return report

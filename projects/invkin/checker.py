@@ -1,0 +1,163 @@
+"""INVKIN checker: inverse solutions, refusals, and the program's reached pose in the sim."""
+from __future__ import annotations
+
+import traceback
+from types import ModuleType
+
+import numpy as np
+
+from rhino_gym.envs.base import RhinoEnv
+from rhino_gym.envs.line import EnvLine
+from rhino_gym.grading import Report
+from rhino_gym.kinematics import joint_to_motor, tool_configuration
+from rhino_gym.robots import load_robot
+
+TARGETS = 20
+REFUSALS = 6
+SIM_TARGETS = 3
+SIM_REFUSALS = 2
+
+
+def reachable_targets(rng: np.random.Generator, robot, n: int, min_height: float = 0.0):
+    """Tool configurations of random configurations inside the motor limits, in front of the base."""
+    home = robot.phi_home
+    low = np.array([max(m.limits[0], -np.pi) for m in robot.motors])
+    high = np.array([min(m.limits[1], np.pi) for m in robot.motors])
+    out = []
+    while len(out) < n:
+        phi = home + 0.6 * rng.uniform(low - home, high - home)
+        q = robot.coupling_inverse @ phi
+        w = tool_configuration(q, robot)
+        radius = np.hypot(w[0], w[1])
+        if w[2] >= min_height and radius >= 8.0 and q[2] > 0.05:
+            out.append(w)
+    return out
+
+
+def unreachable_targets(rng: np.random.Generator, robot, n: int):
+    """Targets past the reach, breaking a limit, or with an approach out of the arm's plane."""
+    out = []
+    kinds = ["far", "off-plane", "limit"]
+    while len(out) < n:
+        kind = kinds[len(out) % len(kinds)]
+        angle = rng.uniform(-np.pi, np.pi)
+        if kind == "far":
+            r = rng.uniform(75.0, 120.0)
+            out.append((kind, np.array([r * np.cos(angle), r * np.sin(angle), 30.0, 0, 0, -0.6])))
+        elif kind == "off-plane":
+            r = rng.uniform(20.0, 35.0)
+            approach = np.array([-np.sin(angle), np.cos(angle), -1.0])  # sideways tilt
+            approach *= 0.6 / np.linalg.norm(approach)
+            out.append((kind, np.array([r * np.cos(angle), r * np.sin(angle), 15.0, *approach])))
+        else:  # tool pointing straight up from below the shoulder: pitch far past its stops
+            r = rng.uniform(15.0, 25.0)
+            out.append((kind, np.array([r * np.cos(angle), r * np.sin(angle), 20.0, 0, 0, 0.6])))
+    return out
+
+
+def _refused(module: ModuleType, w) -> tuple[bool, str | None]:
+    try:
+        q = module.w_to_joints(list(w))
+    except ValueError:
+        return True, None
+    except Exception:  # noqa: BLE001
+        return False, traceback.format_exc(limit=3)
+    return q is None, None
+
+
+def within_limits(q, robot) -> bool:
+    phi = joint_to_motor(q, robot)
+    return all(m.limits[0] - 1e-9 <= v <= m.limits[1] + 1e-9 for m, v in zip(robot.motors, phi))
+
+
+def check_solutions(module, report, rng, robot) -> None:
+    passed, notes = 0, []
+    for w in reachable_targets(rng, robot, TARGETS):
+        try:
+            q = module.w_to_joints(list(w))
+        except Exception:  # noqa: BLE001
+            notes.append(f"w_to_joints({np.round(w, 3).tolist()}) raised:\n"
+                         f"{traceback.format_exc(limit=3)}")
+            break
+        if q is None:
+            notes.append(f"w = {np.round(w, 3).tolist()} is reachable but was refused.")
+            continue
+        q = np.asarray(q, dtype=float)
+        reached = tool_configuration(q, robot)
+        error = float(np.abs(reached[:3] - w[:3]).max())
+        if error <= 1e-4 and np.abs(reached[3:] - w[3:]).max() <= 1e-6 and within_limits(q, robot):
+            passed += 1
+        elif len(notes) < 3:
+            why = "outside the motor limits" if not within_limits(q, robot) else \
+                f"forward kinematics gives {np.round(reached, 4).tolist()} ({error:.3g} cm off)"
+            notes.append(f"w = {np.round(w, 4).tolist()}: your q = {np.round(q, 4).tolist()} is {why}.")
+    report.add("inverse solutions", passed / TARGETS, 4.0,
+               f"{passed} of {TARGETS} reachable targets solved.\n" + "\n".join(notes))
+
+
+def check_refusals(module, report, rng, robot) -> None:
+    passed, notes = 0, []
+    for kind, w in unreachable_targets(rng, robot, REFUSALS):
+        refused, error = _refused(module, w)
+        if error:
+            notes.append(f"w_to_joints({np.round(w, 3).tolist()}) raised:\n{error}")
+        elif refused:
+            passed += 1
+        else:
+            notes.append(f"w = {np.round(w, 3).tolist()} ({kind}) cannot be reached but got an answer.")
+    report.add("refusals of unreachable targets", passed / REFUSALS, 3.0,
+               f"{passed} of {REFUSALS} unreachable targets refused.\n" + "\n".join(notes))
+
+
+def check_program(module, report, rng, robot) -> None:
+    passed, notes = 0, []
+    env = RhinoEnv(robot=robot)
+    cases = [(True, w) for w in reachable_targets(rng, robot, SIM_TARGETS, min_height=8.0)]
+    cases += [(False, w) for _, w in unreachable_targets(rng, robot, SIM_REFUSALS)]
+    try:
+        for reachable, w in cases:
+            env.reset(seed=int(rng.integers(1 << 30)))
+            line = EnvLine(env)
+            try:
+                answer = module.go_to(line, list(w))
+            except Exception:  # noqa: BLE001
+                notes.append(f"go_to(line, {np.round(w, 3).tolist()}) raised:\n"
+                             f"{traceback.format_exc(limit=3)}")
+                continue
+            tip = env.world.tool_pose()[:3, 3]
+            miss = float(np.linalg.norm(tip - w[:3]))
+            moved = max(abs(c) for c in env.encoder_counts())
+            if reachable and answer and miss <= 0.5:
+                passed += 1
+            elif reachable:
+                notes.append(f"target {np.round(w[:3], 2).tolist()}: the tool ended at "
+                             f"{np.round(tip, 2).tolist()}, {miss:.2f} cm away (go_to returned {answer!r}).")
+            elif answer is False and moved <= 2:
+                passed += 1
+            else:
+                notes.append(f"target {np.round(w, 2).tolist()} is unreachable: go_to returned "
+                             f"{answer!r} and the encoders moved up to {moved} counts.")
+    finally:
+        env.close()
+    total = len(cases)
+    report.add("the program in the sim", passed / total, 3.0,
+               f"{passed} of {total} targets handled.\n" + "\n".join(notes))
+
+
+def check(module: ModuleType, seed: int) -> Report:
+    """Grade an INVKIN submission (an imported module) on hidden targets drawn from seed."""
+    robot = load_robot()
+    report = Report("INVKIN")
+    rng = np.random.default_rng(seed)
+    missing = [n for n in ("w_to_joints", "go_to") if not callable(getattr(module, n, None))]
+    if missing:
+        report.output = f"The submission does not define {', '.join(missing)}."
+    for name, run, title, points in [
+            ("w_to_joints", check_solutions, "inverse solutions", 4.0),
+            ("w_to_joints", check_refusals, "refusals of unreachable targets", 3.0),
+            ("go_to", check_program, "the program in the sim", 3.0)]:
+        if name in missing:
+            report.add(title, 0.0, points, f"{name} is missing.")
+        else:
+            run(module, report, rng, robot)
+    return report

@@ -1,0 +1,84 @@
+"""Scores and feedback for one submission, written as Gradescope's results.json.
+
+Schema: https://gradescope-autograders.readthedocs.io (score, max_score,
+execution_time, output, tests[name, score, max_score, status, output,
+visibility]).
+"""
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import ModuleType
+
+
+@dataclass
+class TestResult:
+    name: str
+    score: float
+    max_score: float
+    output: str
+    visibility: str = "visible"
+
+    @property
+    def status(self) -> str:
+        return "passed" if self.score >= self.max_score - 1e-9 else "failed"
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "score": round(self.score, 4), "max_score": self.max_score,
+                "status": self.status, "output": self.output, "visibility": self.visibility}
+
+
+@dataclass
+class Report:
+    project: str
+    tests: list[TestResult] = field(default_factory=list)
+    output: str = ""
+    execution_time: float = 0.0
+
+    @property
+    def score(self) -> float:
+        return sum(t.score for t in self.tests)
+
+    @property
+    def max_score(self) -> float:
+        return sum(t.max_score for t in self.tests)
+
+    def add(self, name: str, fraction: float, max_score: float, output: str) -> TestResult:
+        """Record a test worth max_score, of which `fraction` (0..1) was earned."""
+        result = TestResult(name, max(0.0, min(1.0, fraction)) * max_score, max_score, output)
+        self.tests.append(result)
+        return result
+
+    def to_gradescope(self) -> dict:
+        return {"score": round(self.score, 4), "max_score": self.max_score,
+                "execution_time": round(self.execution_time, 3), "output": self.output,
+                "tests": [t.to_dict() for t in self.tests]}
+
+    def write(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(self.to_gradescope(), indent=2) + "\n")
+        return path
+
+    def summary(self) -> str:
+        lines = [f"{self.project}: {self.score:g} / {self.max_score:g}"]
+        for t in self.tests:
+            lines.append(f"  [{t.status}] {t.name}: {t.score:g}/{t.max_score:g}")
+            lines.extend("      " + line for line in t.output.splitlines())
+        return "\n".join(lines)
+
+
+def load_submission(path: str | Path) -> ModuleType:
+    """Import a student's Python file as a module of its own."""
+    path = Path(path)
+    name = f"submission_{abs(hash(str(path.resolve())))}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:
+        raise ImportError(f"cannot import {path}: not a Python file")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
