@@ -30,7 +30,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from rhino_gym.controller import CHANNELS, MarkIII, ServoTiming, split_commands
+from rhino_gym.controller import CHANNELS, MarkIII, Result, ServoTiming, split_commands
 from rhino_gym.render import draw_status
 from rhino_gym.robots import RobotSpec, load_robot
 from rhino_gym.sim import TIME_STEP, ServoLoop, World
@@ -155,25 +155,37 @@ class RhinoEnv(gym.Env):
     def _observe_events(self, events: list) -> None:
         """Tasks watch the controller's events of each step here (stalls, faults)."""
 
+    def execute(self, command: str) -> Result:
+        """Run one controller command now; the status line remembers it (or its error)."""
+        result = self.controller.execute(command)
+        self._last_command = command
+        self._last_error = result.error or ""
+        return result
+
+    def advance(self, substeps: int) -> list:
+        """Run the physics and servo for `substeps`; the task sees the controller's events."""
+        self.servo.run(substeps)
+        events = self.new_events()
+        self._observe_events(events)
+        return events
+
+    def is_success(self) -> bool:
+        """The task's success test, now (what a grader judges)."""
+        return self._is_success()
+
     def step(self, action):
         text = self._action_text(action)
         record = StepRecord()
         for command in split_commands(text):
-            result = self.controller.execute(command)
+            result = self.execute(command)
             record.commands.append(command)
             record.replies += result.reply
-            self._last_command = command
             if result.error:
                 record.errors.append(result.error)
-                self._last_error = result.error
-            else:
-                self._last_error = ""
             if result.warning:
                 record.warnings.append(result.warning)
         self._record = record
-        self.servo.run(self.substeps)
-        self._step_events = self.new_events()
-        self._observe_events(self._step_events)
+        self._step_events = self.advance(self.substeps)
         success = self._is_success()
         failure = self._failure()
         reward = self._reward(success)

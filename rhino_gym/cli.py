@@ -1,4 +1,4 @@
-"""The `rhino-gym` command line: `rhino-gym demo`, `rhino-gym status`."""
+"""The `rhino-gym` command line: demo, serve, grade, teach."""
 from __future__ import annotations
 
 import argparse
@@ -62,15 +62,56 @@ def demo(seed: int, out: Path, every: int, quiet: bool = False) -> Path:
     return path
 
 
+def serve(args: argparse.Namespace) -> int:
+    """Run the simulated controller on a pty and/or TCP until interrupted."""
+    import signal
+
+    from rhino_gym.serial import Server, SimDevice
+
+    if not args.pty and args.tcp is None:
+        args.pty = True
+    device = SimDevice(args.env, seed=args.seed, mode=args.mode, baud=args.baud)
+    device.speed = args.speed
+    server = Server(device, pty=args.pty, link=args.link, tcp_port=args.tcp, host=args.host,
+                    status_stream=None if args.quiet else sys.stderr,
+                    status_every=args.status_every)
+    signal.signal(signal.SIGTERM, lambda *_: server.stop())
+    print(f"rhino-gym serving {args.env} (seed {args.seed}, {args.mode} mode, {args.baud} baud)")
+    for line in server.describe():
+        print(line)
+    print("replies are single bytes with no terminator: read one byte per question", flush=True)
+    try:
+        server.serve()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        device.close()
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="rhino-gym", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("serve", help="expose the simulated controller on a pty and/or TCP")
+    s.add_argument("--env", default="RhinoGym/Home-v0", help="the workcell's env id")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--mode", choices=["fast", "realtime"], default="realtime")
+    s.add_argument("--baud", type=int, choices=[300, 1200, 9600], default=9600)
+    s.add_argument("--speed", type=float, default=1.0, help="realtime: sim seconds per wall second")
+    s.add_argument("--pty", action="store_true", help="serve on a pseudo-terminal (the default)")
+    s.add_argument("--link", help="also make this symlink to the pty (removed on exit)")
+    s.add_argument("--tcp", type=int, metavar="PORT", help="serve on TCP too (0 picks a port)")
+    s.add_argument("--host", default="127.0.0.1")
+    s.add_argument("--quiet", action="store_true", help="do not print the status line")
+    s.add_argument("--status-every", type=float, default=1.0, help="seconds between status lines")
     d = sub.add_parser("demo", help="run the HOME reference solution and save a GIF")
     d.add_argument("--seed", type=int, default=7)
     d.add_argument("--out", type=Path, default=Path("out/home_demo.gif"))
     d.add_argument("--every", type=int, default=4, help="keep a frame every N steps")
     d.add_argument("--quiet", action="store_true", help="do not print the status line")
     args = parser.parse_args(argv)
+    if args.command == "serve":
+        return serve(args)
     if args.command == "demo":
         path = demo(args.seed, args.out, args.every, args.quiet)
         return 0 if path.exists() else 1

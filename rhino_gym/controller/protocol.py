@@ -153,20 +153,23 @@ class LineAssembler:
     def feed(self, data: bytes) -> list[str | ProtocolError]:
         """Complete commands (or errors for overlong lines) found in `data`."""
         out: list[str | ProtocolError] = []
-        for byte in data:
-            if byte == 0x0A and self._last_was_cr:  # LF of a CRLF
-                self._last_was_cr = False
-                continue
-            self._last_was_cr = byte == 0x0D
-            if byte in (0x0D, 0x0A):
-                if self._overlong:
-                    out.append(ProtocolError(f"command longer than {self.max_line} bytes dropped"))
-                elif self._buffer.strip(b" \t"):
-                    out.append(self._buffer.decode("latin-1"))
-                self._buffer.clear()
-                self._overlong = False
-            elif len(self._buffer) >= self.max_line:
-                self._overlong = True
-            else:
-                self._buffer.append(byte)
+        if self._last_was_cr and data[:1] == b"\n":  # the LF of a CRLF split across reads
+            data = data[1:]
+        self._last_was_cr = data[-1:] == b"\r"
+        pieces = _TERMINATOR.split(data)
+        for piece in pieces[:-1]:  # each ended by a terminator
+            self._buffer += piece
+            if self._overlong or len(self._buffer) > self.max_line:
+                out.append(ProtocolError(f"command longer than {self.max_line} bytes dropped"))
+            elif self._buffer.strip(b" \t"):
+                out.append(self._buffer.decode("latin-1"))
+            self._buffer.clear()
+            self._overlong = False
+        self._buffer += pieces[-1]  # the unfinished rest
+        if len(self._buffer) > self.max_line:
+            self._overlong = True
+            self._buffer.clear()
         return out
+
+
+_TERMINATOR = re.compile(rb"\r\n|\r|\n")

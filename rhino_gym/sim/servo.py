@@ -80,7 +80,8 @@ class ServoLoop:
 
     def _servo(self, dt: float, report: bool) -> None:
         """Encoders, controller bookkeeping, switches, then speeds that land each motor on
-        its target count one servo period from now. One pass: this runs every period."""
+        its target count by the next update (assumed dt away). One pass: this runs every
+        servo period."""
         positions = [s[0] for s in p.getJointStates(self.world.arm, self.joints,
                                                     physicsClientId=self.world.client)]
         phi = self._phi_of_q(positions)
@@ -101,7 +102,7 @@ class ServoLoop:
         targets = [count + error for count, error in zip(counts, drive)]
         self.targets = targets
         closed = controller.switch_closed
-        period = self.period
+        period = dt if dt > 0 else self.period
         rates = []
         for angle, (channel, home, per_count, vmax, low, high, window) in zip(phi, self._motors):
             count = counts[channel]

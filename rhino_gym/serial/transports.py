@@ -1,0 +1,138 @@
+"""Transports only move bytes: a pseudo-terminal and a loopback TCP socket."""
+from __future__ import annotations
+
+import errno
+import os
+import socket
+import termios
+import tty
+from pathlib import Path
+
+BUSY_MESSAGE = b"~ERR busy: another client is connected to this rhino-gym line\r\n"
+
+
+class PtyPort:
+    """A pseudo-terminal whose slave end is the serial port clients open.
+
+    The slave is put in raw mode at once (no echo, CR passed unchanged) and the
+    server keeps it open, so a client that closes and reopens the port finds
+    the line, and the controller, as it left them.
+    """
+
+    def __init__(self, link: str | Path | None = None) -> None:
+        self.master, self._slave = os.openpty()
+        tty.setraw(self._slave, termios.TCSANOW)
+        attributes = termios.tcgetattr(self._slave)
+        attributes[3] &= ~(termios.ECHO | termios.ECHONL | termios.ICANON)
+        termios.tcsetattr(self._slave, termios.TCSANOW, attributes)
+        os.set_blocking(self.master, False)
+        self.path = os.ttyname(self._slave)
+        self.link = Path(link) if link else None
+        if self.link:
+            if self.link.is_symlink() or self.link.exists():
+                self.link.unlink()
+            self.link.symlink_to(self.path)
+
+    @property
+    def name(self) -> str:
+        return str(self.link) if self.link else self.path
+
+    def fileno(self) -> int:
+        return self.master
+
+    def read(self) -> bytes:
+        try:
+            return os.read(self.master, 65536)
+        except BlockingIOError:
+            return b""
+        except OSError as exc:  # EIO would mean no slave is open; ours always is
+            if exc.errno == errno.EIO:
+                return b""
+            raise
+
+    def write(self, data: bytes) -> int:
+        try:
+            return os.write(self.master, data)
+        except BlockingIOError:
+            return 0
+
+    def close(self) -> None:
+        if self.link and self.link.is_symlink():
+            self.link.unlink()
+        for fd in (self.master, self._slave):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+
+
+class TcpListener:
+    """A listening socket, loopback by default: `serial_for_url("socket://127.0.0.1:PORT")`."""
+
+    def __init__(self, host: str = "127.0.0.1", port: int = 0) -> None:
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self.sock.bind((host, port))
+        self.sock.listen(4)
+        self.sock.setblocking(False)
+        self.host, self.port = self.sock.getsockname()[:2]
+
+    @property
+    def url(self) -> str:
+        return f"socket://{self.host}:{self.port}"
+
+    def fileno(self) -> int:
+        return self.sock.fileno()
+
+    def accept(self) -> "TcpClient | None":
+        try:
+            conn, _ = self.sock.accept()
+        except BlockingIOError:
+            return None
+        conn.setblocking(False)
+        conn.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        return TcpClient(conn)
+
+    def close(self) -> None:
+        self.sock.close()
+
+
+class TcpClient:
+    def __init__(self, conn: socket.socket) -> None:
+        self.conn = conn
+
+    def fileno(self) -> int:
+        return self.conn.fileno()
+
+    def read(self) -> bytes | None:
+        """Bytes, b"" if none yet, None once the client has gone."""
+        try:
+            data = self.conn.recv(65536)
+        except BlockingIOError:
+            return b""
+        except OSError:
+            return None
+        return data if data else None
+
+    def write(self, data: bytes) -> int:
+        try:
+            return self.conn.send(data)
+        except BlockingIOError:
+            return 0
+        except OSError:
+            return len(data)  # gone: drop what it would not take
+
+    def refuse(self) -> None:
+        try:
+            self.conn.setblocking(True)
+            self.conn.settimeout(0.5)
+            self.conn.sendall(BUSY_MESSAGE)
+        except OSError:
+            pass
+        self.close()
+
+    def close(self) -> None:
+        try:
+            self.conn.close()
+        except OSError:
+            pass
