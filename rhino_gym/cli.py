@@ -109,7 +109,21 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--out", type=Path, default=Path("out/home_demo.gif"))
     d.add_argument("--every", type=int, default=4, help="keep a frame every N steps")
     d.add_argument("--quiet", action="store_true", help="do not print the status line")
+    g = sub.add_parser("grade", help="grade a submission; writes Gradescope's results.json")
+    g.add_argument("project", help="grasp, home, manual, dirkin or invkin")
+    g.add_argument("submission", help="a Python file or any executable")
+    g.add_argument("--results", default="results.json")
+    g.add_argument("--seed", type=int, help="the hidden variation (default: from "
+                   "$RHINO_GRADER_SECRET)")
+    g.add_argument("--time-limit", type=float, help="wall seconds for the submission")
     args = parser.parse_args(argv)
+    if args.command == "grade":
+        from rhino_gym.grading.grader import grade
+
+        report = grade(args.project, args.submission, args.results, args.seed, args.time_limit)
+        print(report.summary())
+        print(f"results written to {args.results}")
+        return 0
     if args.command == "serve":
         return serve(args)
     if args.command == "demo":

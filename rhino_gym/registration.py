@@ -6,6 +6,7 @@ import gymnasium
 ENVS = {
     "RhinoGym/Grasp-v0": ("rhino_gym.envs.grasp:GraspEnv", 200),
     "RhinoGym/Home-v0": ("rhino_gym.envs.home:HomeEnv", 1200),
+    "RhinoGym/Manual-v0": ("rhino_gym.envs.manual:ManualEnv", 2400),
     "RhinoGym/Reach-v0": ("rhino_gym.envs.reach:ReachEnv", 400),
 }
 

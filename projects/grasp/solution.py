@@ -9,7 +9,8 @@ from __future__ import annotations
 from rhino_gym.envs.line import Line
 
 CLOSE_COUNTS = 60  # more than the fingers can travel onto a 2.5 cm block
-STEADY_POLLS = 8  # equal nonzero answers in a row that mean "stalled"
+STEADY_POLLS = 8  # equal nonzero answers in a row, POLL_PAUSE apart, that mean "stalled"
+POLL_PAUSE = 0.05  # s between polls: the controller calls it a stall after 0.25 s
 
 
 def grasp(line: Line, max_polls: int = 150) -> bool:
@@ -18,6 +19,7 @@ def grasp(line: Line, max_polls: int = 150) -> bool:
     last, steady = None, 0
     for _ in range(max_polls):
         reply = line.send("A?")
+        line.wait(POLL_PAUSE)
         if not reply:
             continue
         value = reply[-1] - 32

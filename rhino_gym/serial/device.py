@@ -64,6 +64,7 @@ class SimDevice:
         self.commands = 0
         self.history: list[tuple[float, tuple[int, ...]]] = []  # (sim time, encoder counts)
         self._owed = 0.0  # sim seconds not yet stepped (less than one servo period)
+        self._hold = 0.0  # realtime: wall seconds to hold the next reply back (~WAIT)
         self._wall = time.monotonic()
         self.reset(seed)
 
@@ -73,7 +74,11 @@ class SimDevice:
         return SERVO_SUBSTEPS * self.env.world.time_step
 
     def wait(self, seconds: float) -> None:
-        """Let sim time pass, whole servo periods at a time."""
+        """Let sim time pass, whole servo periods at a time (in realtime mode the clock
+        does that; the reply of a ~WAIT is held back instead)."""
+        if self.mode == "realtime":
+            self._hold = seconds / self.speed
+            return
         self._owed += seconds
         periods = int(self._owed / self.servo_period + 1e-9)
         if periods:
@@ -81,11 +86,13 @@ class SimDevice:
             for _ in range(periods):
                 self.env.advance(SERVO_SUBSTEPS)
                 self._record()
+                if self.first_success is None and self.env.is_success():
+                    self.first_success = self.env.controller.time
 
     def _record(self) -> None:
-        counts = tuple(self.env.encoder_counts())
-        if (not self.history or self.history[-1][1] != counts) and len(self.history) < HISTORY_LIMIT:
-            self.history.append((self.env.controller.time, counts))
+        """Every servo period's encoder counts (graders look for where the arm rested)."""
+        if len(self.history) < HISTORY_LIMIT:
+            self.history.append((self.env.controller.time, tuple(self.env.encoder_counts())))
 
     def tick(self, now: float | None = None) -> None:
         """Realtime mode: catch the sim up with the wall clock."""
@@ -100,6 +107,7 @@ class SimDevice:
         self.env.reset(seed=self.seed)
         self._owed = 0.0
         self.history = [(0.0, tuple(self.env.encoder_counts()))]
+        self.first_success: float | None = None  # sim time the task first succeeded
         return self.seed
 
     # -- bytes ---------------------------------------------------------------------------------
@@ -124,7 +132,9 @@ class SimDevice:
                 self.wait(line_time)
                 due = 0.0
             else:
-                due = time.monotonic() + CONTROLLER_LATENCY + len(reply) * self.char_time
+                due = (time.monotonic() + CONTROLLER_LATENCY + len(reply) * self.char_time
+                       + self._hold)
+                self._hold = 0.0
             if reply:
                 connection.pending.append(Pending(due, reply))
 

@@ -1,0 +1,87 @@
+"""MANUAL checker: a hidden key script on stdin, then where the arm rested, in order."""
+from __future__ import annotations
+
+import numpy as np
+
+from rhino_gym.grading import Report
+
+JOG = 10
+KEYS = {"F": "1q", "E": "2w", "D": "3e", "C": "4r", "B": "5t"}
+MOTORS = "FEDCBA"
+REST_PERIODS = 2  # servo periods the encoders must hold still to count as a rest
+
+
+def key_script(seed: int) -> tuple[bytes, list[dict[str, int]]]:
+    """Keys that jog to three points (memorised), go home, replay, exit; and the points."""
+    rng = np.random.default_rng(seed)
+    keys, points = [], []
+    position = {m: 0 for m in MOTORS}
+    for _ in range(3):
+        for motor in rng.permutation(list(KEYS)):
+            presses = int(rng.integers(-4, 5))
+            if (motor, presses) == ("E", 0):
+                presses = 2
+            target = max(-6, min(6, position[motor] // JOG + presses))
+            step = target - position[motor] // JOG
+            keys.append((KEYS[motor][0] if step > 0 else KEYS[motor][1]) * abs(step))
+            position[motor] = target * JOG
+        keys.append("m\n")
+        points.append(dict(position))
+    keys.append("h\np\nx\n")
+    return "".join(keys).encode("ascii"), points
+
+
+def rests(history: list[tuple[float, tuple[int, ...]]]) -> list[tuple[float, dict[str, int]]]:
+    """Where the encoders held still for REST_PERIODS servo periods or more, in order."""
+    out, run_start = [], 0
+    for i in range(1, len(history) + 1):
+        if i == len(history) or history[i][1] != history[run_start][1]:
+            if i - run_start >= REST_PERIODS:
+                counts = history[run_start][1]
+                point = {m: counts["ABCDEFGH".index(m)] for m in MOTORS}
+                if not out or out[-1][1] != point:
+                    out.append((history[run_start][0], point))
+            run_start = i
+    return out
+
+
+def distance(a: dict[str, int], b: dict[str, int]) -> int:
+    return max(abs(a[m] - b[m]) for m in MOTORS)
+
+
+def judge(device, run, report: Report, context: dict) -> None:
+    points = context["points"]
+    home = {m: 0 for m in MOTORS}
+    seen = rests(device.history)
+    # the last rest at the start, before the end of the run, begins the replay
+    home_index = max((i for i, (_, p) in enumerate(seen) if distance(p, home) <= 2), default=0)
+    # without a return to the start the replay cannot be told from the teaching: no credit
+    replay = [p for _, p in seen[home_index + 1:]] if home_index > 0 else []
+    report.add("return to the start", 1.0 if home_index > 0 else 0.0, 1.0,
+               "The arm rested where it started before the replay." if home_index > 0 else
+               "The arm never came back to where it started (key h), so the replay could "
+               "not be told apart from the teaching.")
+    found, errors, cursor, lines = 0, [], 0, []
+    for k, point in enumerate(points, 1):
+        match = next((j for j in range(cursor, len(replay)) if distance(replay[j], point) <= 2),
+                     None)
+        if match is None:
+            nearest = min(replay, key=lambda p: distance(p, point), default=None)
+            lines.append(f"point {k} {point}: the replay never rested there"
+                         + (f" (nearest rest {nearest}, {distance(nearest, point)} counts off)"
+                            if nearest else ""))
+            continue
+        found += 1
+        errors.append(distance(replay[match], point))
+        lines.append(f"point {k}: rested within {errors[-1]} counts")
+        cursor = match + 1
+    report.add("taught points", found / len(points), 4.0, "\n".join(lines))
+    if found == len(points):
+        worst = max(errors)
+        score = 1.0 if worst <= 1 else 0.5
+        report.add("replay order and accuracy", score, 3.0,
+                   f"Replayed in the order taught; worst error {worst} counts.")
+    else:
+        report.add("replay order and accuracy", 0.0, 3.0,
+                   f"{found} of {len(points)} points were replayed in order.")
+    report.add("exits on x", 1.0 if run.clean else 0.0, 2.0, run.describe())

@@ -1,0 +1,204 @@
+"""A small client for the Mark III over pyserial: the simulator's, or a real one.
+
+    from rhino_gym.client import RhinoClient
+    with RhinoClient("/dev/pts/3") as rhino:          # or "socket://127.0.0.1:5000"
+        rhino.move("D", -45)
+        print(rhino.question("D"), rhino.switches())
+
+Replies are single bytes with no terminator, so every call that expects an
+answer reads exactly one byte. RhinoClient also implements the `Line`
+protocol (`send`, `wait`) of rhino_gym.envs.line, so the reference solutions
+run over a serial port unchanged.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import serial
+
+from rhino_gym.controller.protocol import CHANNELS, MAX_MOVE, parse
+
+REPLY_BASE = 32
+
+
+class ControllerTimeout(TimeoutError):
+    """The controller did not answer in time (wrong port, or nothing listening)."""
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """Limit switches (True = closed, at hard home) and input lines (True = high/open)."""
+
+    switches: dict[str, bool]
+    lines: dict[int, bool]
+
+
+def _open(port: str, timeout: float) -> serial.SerialBase:
+    if "://" in port:
+        return serial.serial_for_url(port, timeout=timeout)
+    return serial.Serial(port, 9600, bytesize=serial.SEVENBITS, parity=serial.PARITY_EVEN,
+                         stopbits=serial.STOPBITS_TWO, timeout=timeout)
+
+
+class RhinoClient:
+    """The controller's commands as methods; long moves split to fit the 8-bit counter."""
+
+    def __init__(self, port: str | serial.SerialBase, timeout: float = 2.0,
+                 poll_interval: float = 0.0, simulator: bool = True) -> None:
+        self.port = _open(port, timeout) if isinstance(port, str) else port
+        self.poll_interval = poll_interval  # pause between polls: 0 for fast mode
+        self.simulator = simulator  # False on a real Mark III: no environment commands
+
+    def __enter__(self) -> "RhinoClient":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self.port.close()
+
+    # -- bytes -------------------------------------------------------------------------------
+    def command(self, text: str) -> None:
+        """Send one controller command that has no reply."""
+        self.port.write(text.encode("ascii") + b"\r")
+
+    def ask(self, text: str) -> int:
+        """Send one command that has a reply and return the reply byte."""
+        self.port.write(text.encode("ascii") + b"\r")
+        reply = self.port.read(1)
+        if not reply:
+            raise ControllerTimeout(f"no reply to {text!r} within {self.port.timeout} s")
+        return reply[0]
+
+    def env_command(self, text: str) -> str:
+        """An environment command (~...); returns its first reply line."""
+        self.port.write(text.encode("ascii") + b"\r")
+        line = self.port.readline()
+        if not line:
+            raise ControllerTimeout(f"no reply to {text!r}")
+        return line.decode("ascii", "replace").rstrip("\r\n")
+
+    # -- Line protocol -----------------------------------------------------------------------
+    def send(self, commands: str) -> bytes:
+        """Send CR-separated commands; return the reply bytes of those that have one."""
+        expected = 0
+        for piece in commands.replace("\n", "\r").split("\r"):
+            if not piece:
+                continue
+            try:
+                if type(parse(piece)).__name__ in ("Question", "Inquiry"):
+                    expected += 1
+            except ValueError:
+                pass  # the controller will refuse it; it sends nothing back
+            self.port.write(piece.encode("latin-1") + b"\r")
+        return self.port.read(expected) if expected else b""
+
+    def wait(self, seconds: float) -> None:
+        """Let time pass: ~WAIT on the simulator (fast mode has no clock but the line's),
+        a plain sleep on a real controller."""
+        if self.simulator:
+            self.env_command(f"~WAIT {seconds * 1000:.0f}")
+        else:
+            time.sleep(seconds)
+
+    # -- the commands ------------------------------------------------------------------------
+    def move(self, channel: str, counts: int) -> None:
+        _check_channel(channel)
+        if not -MAX_MOVE <= counts <= MAX_MOVE:
+            raise ValueError(f"a move is -{MAX_MOVE}..{MAX_MOVE} counts; use move_long for {counts}")
+        self.command(f"{channel}{counts:+d}")
+
+    def question(self, channel: str) -> int:
+        """The magnitude of channel's error counter."""
+        _check_channel(channel)
+        return self.ask(f"{channel}?") - REPLY_BASE
+
+    def stop(self, channel: str) -> None:
+        _check_channel(channel)
+        self.command(f"{channel}X")
+
+    def inquire(self) -> Inputs:
+        """All switches and input lines, decoded from IA, JA and KA."""
+        ia, ja, ka = (self.ask(c) - REPLY_BASE for c in ("IA", "JA", "KA"))
+        open_bits = {"C": ia & 1, "D": ia >> 1 & 1, "E": ia >> 2 & 1, "F": ia >> 3 & 1,
+                     "G": ia >> 4 & 1, "H": ia >> 5 & 1, "A": ja & 1, "B": ja >> 1 & 1}
+        lines = {k + 1: bool(ja >> (2 + k) & 1) for k in range(4)}
+        lines.update({k + 5: bool(ka >> k & 1) for k in range(4)})
+        return Inputs({c: not open_bits[c] for c in CHANNELS}, lines)
+
+    def switches(self) -> dict[str, bool]:
+        return self.inquire().switches
+
+    def output(self, line: int, high: bool) -> None:
+        if not 1 <= line <= 8:
+            raise ValueError(f"output lines are 1-8, got {line}")
+        self.command(f"{'P' if high else 'R'}{line}A")
+
+    def aux(self, port: int, on: bool) -> None:
+        if port not in (1, 2):
+            raise ValueError(f"aux ports are 1 and 2, got {port}")
+        self.command({(1, True): "LA", (1, False): "MA", (2, True): "NA", (2, False): "OA"}[(port, on)])
+
+    def reset(self) -> None:
+        self.command("QA")
+
+    def wait_idle(self, channels: str, timeout: float = 30.0, below: int = 1) -> bool:
+        """Poll until every channel's error is below `below`; False on timeout (a stall)."""
+        deadline = time.monotonic() + timeout
+        polls = 0
+        while True:
+            if all(self.question(c) < below for c in channels):
+                return True
+            polls += 1
+            if time.monotonic() > deadline or polls > 200_000:
+                return False
+            if self.poll_interval:
+                time.sleep(self.poll_interval)
+
+    def move_long(self, channel: str, counts: int, chunk: int = 60, timeout: float = 60.0) -> bool:
+        """Move any distance: chunks the 8-bit counter can hold, each left to drain."""
+        _check_channel(channel)
+        if not 1 <= chunk <= MAX_MOVE:
+            raise ValueError(f"chunk must be 1..{MAX_MOVE}")
+        left = int(counts)
+        while left:
+            step = max(-chunk, min(chunk, left))
+            self.move(channel, step)
+            left -= step
+            if not self.wait_idle(channel, timeout, below=max(1, chunk // 3) if left else 1):
+                return False
+        return True
+
+    # -- environment commands ----------------------------------------------------------------
+    def reset_workcell(self, seed: int | None = None) -> str:
+        return self.env_command("~RESET" + (f" {seed}" if seed is not None else ""))
+
+    def blocks(self) -> list[dict]:
+        """The block configuration vector: name, position (cm), roll/pitch/yaw (deg), size (cm)."""
+        head = self.env_command("~BLOCKS")
+        count = int(head.split()[1])
+        out = []
+        for _ in range(count):
+            name, *numbers = self.port.readline().decode("ascii").split()
+            x, y, z, roll, pitch, yaw, sx, sy, sz = map(float, numbers)
+            out.append({"name": name, "position": (x, y, z), "rpy": (roll, pitch, yaw),
+                        "size": (sx, sy, sz)})
+        return out
+
+    def picture(self):
+        """The overhead camera image as a numpy array (height x width, uint8)."""
+        import numpy as np
+
+        head = self.env_command("~PICTURE")
+        size = int(head.split()[1])
+        data = self.port.read(size)
+        header, _, rest = data.partition(b"\n255\n")
+        width, height = map(int, header.split()[1:3])
+        return np.frombuffer(rest, np.uint8).reshape(height, width)
+
+
+def _check_channel(channel: str) -> None:
+    if channel not in CHANNELS or len(channel) != 1:
+        raise ValueError(f"channel must be one of A-H, got {channel!r}")

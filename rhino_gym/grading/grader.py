@@ -1,0 +1,200 @@
+"""`rhino-gym grade PROJECT SUBMISSION`: a fresh sim, the submission in a subprocess, a verdict.
+
+Serial projects (GRASP, HOME, MANUAL): a SimDevice in fast mode behind a pty;
+the submission gets the port as argv[1] and $RHINO_PORT and runs with a time
+limit and bounded output; then the project's checker judges the world it left.
+Function projects (DIRKIN, INVKIN): the checker runs in the subprocess against
+the submission's functions. Either way results.json is always written, also
+when the submission crashes, hangs, floods its output or never opens the port.
+
+Hidden variation: the workcell (start pose, block positions, targets) comes
+from a seed the student does not know: --seed, or derived from the secret in
+$RHINO_GRADER_SECRET and the project name.
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib
+import json
+import os
+import sys
+import tempfile
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from rhino_gym.grading.report import Report
+from rhino_gym.grading.runner import RunResult, run_submission
+
+SECRET_VARIABLE = "RHINO_GRADER_SECRET"
+OUTPUT_SHOWN = 4000  # characters of the submission's output copied into results.json
+
+
+@dataclass(frozen=True)
+class Project:
+    name: str
+    kind: str  # "serial" or "functions"
+    env_id: str = ""
+    function: str = ""  # what a functions-style Python submission defines
+    time_limit: float = 60.0  # wall seconds
+    stdin: Callable[[int], tuple[bytes, dict]] | None = None
+    tests: list[tuple[str, float]] = field(default_factory=list)  # for a zero report
+
+    def checker(self):
+        return importlib.import_module(f"rhino_gym.projects.{self.name}.checker")
+
+
+def _manual_stdin(seed: int) -> tuple[bytes, dict]:
+    from rhino_gym.projects.manual.checker import key_script
+
+    keys, points = key_script(seed)
+    return keys, {"points": points}
+
+
+PROJECTS = {
+    "grasp": Project("grasp", "serial", "RhinoGym/Grasp-v0", "grasp", 30.0,
+                     tests=[("block held between the fingers", 3), ("stall detected and cleared "
+                            "with AX", 4), ("no thermal fault", 2), ("clean protocol", 1)]),
+    "home": Project("home", "serial", "RhinoGym/Home-v0", "home", 90.0,
+                    tests=[("every axis at hard home", 6), ("switches closed and errors drained", 1),
+                           ("no error-counter overflow", 1), ("homed in time", 1),
+                           ("program ran cleanly", 1)]),
+    "manual": Project("manual", "serial", "RhinoGym/Manual-v0", "", 90.0, _manual_stdin,
+                      tests=[("return to the start", 1), ("taught points", 4),
+                             ("replay order and accuracy", 3), ("exits on x", 2)]),
+    "dirkin": Project("dirkin", "functions", time_limit=60.0,
+                      tests=[("counts to joint angles", 4), ("joint angles to w", 4),
+                             ("the program's report against the sim", 2)]),
+    "invkin": Project("invkin", "functions", time_limit=60.0,
+                      tests=[("inverse solutions", 4), ("refusals of unreachable targets", 3),
+                             ("the program in the sim", 3)]),
+}
+
+
+def hidden_seed(project: str, seed: int | None) -> int:
+    """--seed if given, else one derived from the grader's secret (else fixed, and said so)."""
+    if seed is not None:
+        return seed
+    secret = os.environ.get(SECRET_VARIABLE, "")
+    digest = hashlib.sha256(f"{secret}:{project}".encode()).digest()
+    return int.from_bytes(digest[:4], "big")
+
+
+def _command(submission: Path, harness_args: list[str]) -> list[str]:
+    if submission.suffix == ".py":
+        return [sys.executable, "-m", "rhino_gym.grading.harness", *harness_args]
+    return [str(submission.resolve())]
+
+
+def _zero_report(project: Project, why: str) -> Report:
+    report = Report(project.name.upper())
+    for name, points in project.tests:
+        report.add(name, 0.0, float(points), why)
+    return report
+
+
+def _child_env(extra: dict[str, str]) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k != SECRET_VARIABLE}  # never to students
+    env.update(extra)
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def grade_serial(project: Project, submission: Path, seed: int,
+                 time_limit: float) -> tuple[Report, RunResult]:
+    from rhino_gym.serial import Server, SimDevice, serve_in_thread
+
+    device = SimDevice(project.env_id, seed=seed, mode="fast")
+    server = Server(device, pty=True)
+    thread = serve_in_thread(server)
+    stdin, context = project.stdin(seed) if project.stdin else (b"", {})
+    port = server.pty.path
+    try:
+        command = _command(submission, ["serial", project.function or "-", str(submission.resolve())])
+        if submission.suffix != ".py":
+            command.append(port)
+        run = run_submission(command, _child_env({"RHINO_PORT": port}), time_limit, stdin,
+                             cwd=str(submission.resolve().parent))
+        _drain(device)
+    finally:
+        server.stop()
+        thread.join(5)
+    device.wait(0.5)  # let the world settle before it is judged
+    report = Report(project.name.upper())
+    if device.commands == 0:
+        report.output = (f"Your program never sent a command on the port it was given "
+                         f"({port}, also in $RHINO_PORT and argv[1]). ")
+    project.checker().judge(device, run, report, context)
+    device.close()
+    return report, run
+
+
+def _drain(device, idle: float = 0.15, limit: float = 2.0) -> None:
+    """Give the server a moment to read the last bytes the program wrote before it exited."""
+    deadline = time.monotonic() + limit
+    last = (device.commands, device.protocol_errors)
+    quiet_since = time.monotonic()
+    while time.monotonic() < deadline:
+        time.sleep(0.02)
+        now = (device.commands, device.protocol_errors)
+        if now != last:
+            last, quiet_since = now, time.monotonic()
+        elif time.monotonic() - quiet_since >= idle:
+            return
+
+
+def grade_functions(project: Project, submission: Path, seed: int,
+                    time_limit: float) -> tuple[Report, RunResult]:
+    with tempfile.TemporaryDirectory() as folder:
+        report_path = Path(folder) / "report.json"
+        command = _command(submission, ["functions", project.name, str(submission.resolve()),
+                                        str(seed), str(report_path)])
+        run = run_submission(command, _child_env({}), time_limit,
+                             cwd=str(submission.resolve().parent))
+        if report_path.exists():
+            data = json.loads(report_path.read_text())
+            report = Report(project.name.upper())
+            for test in data["tests"]:
+                report.add(test["name"], test["score"] / test["max_score"], test["max_score"],
+                           test["output"])
+            return report, run
+    return _zero_report(project, run.describe()), run
+
+
+def grade(project_name: str, submission: str | Path, results: str | Path = "results.json",
+          seed: int | None = None, time_limit: float | None = None) -> Report:
+    """Grade one submission; results.json is written whatever happens."""
+    start = time.monotonic()
+    project = PROJECTS.get(project_name.lower())
+    submission = Path(submission)
+    if project is None:
+        raise SystemExit(f"unknown project {project_name!r}: one of {', '.join(PROJECTS)}")
+    run = None
+    try:
+        if not submission.is_file():
+            report = _zero_report(project, f"No submission file at {submission}.")
+        else:
+            limit = time_limit or project.time_limit
+            used_seed = hidden_seed(project.name, seed)
+            grade_one = grade_serial if project.kind == "serial" else grade_functions
+            report, run = grade_one(project, submission, used_seed, limit)
+    except Exception:  # noqa: BLE001 - the grader's own failure still yields a results file
+        report = _zero_report(project, "The grader itself failed; tell your instructor.")
+        report.output = traceback.format_exc()
+    if run is not None:
+        report.tests.insert(0, _run_note(run))
+        shown = run.output[:OUTPUT_SHOWN]
+        if run.output:
+            report.output += ("Your program's output" + (" (first part)" if len(run.output) >
+                              OUTPUT_SHOWN or run.flooded else "") + ":\n" + shown)
+    report.execution_time = time.monotonic() - start
+    report.write(results)
+    return report
+
+
+def _run_note(run: RunResult):
+    from rhino_gym.grading.report import TestResult
+
+    return TestResult("how your program ran", 0.0, 0.0, run.describe())
