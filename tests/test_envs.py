@@ -59,6 +59,8 @@ def test_seeded_rollouts_are_identical(make_env, env_id):
             assert step_a[1:] == step_b[1:]
             for key in step_a[0]:
                 assert np.array_equal(step_a[0][key], step_b[0][key])
+    if env_id == "RhinoGym/Manual-v0":
+        return  # the free workcell draws nothing from the seed
     different = rollout(env_b, 12, actions)  # another seed: another layout or goal
     assert not (np.array_equal(first[1], different[1]) and all(
         np.array_equal(a[key], b[key]) for a, b in zip([first[0][0]], [different[0][0]])
