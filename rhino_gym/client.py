@@ -12,6 +12,7 @@ run over a serial port unchanged.
 """
 from __future__ import annotations
 
+import termios
 import time
 from dataclasses import dataclass
 
@@ -35,10 +36,21 @@ class Inputs:
 
 
 def _open(port: str, timeout: float) -> serial.SerialBase:
+    """9600 baud 7E2, the Mark III's usual setting; a pty that refuses 7E2 gets 8N1.
+
+    A pseudo-terminal carries bytes whatever the framing, and some kernels refuse
+    7 data bits or parity on one (seen on reopening a pty), so the fallback loses
+    nothing there; on a real port 7E2 is what the controller needs.
+    """
     if "://" in port:
         return serial.serial_for_url(port, timeout=timeout)
-    return serial.Serial(port, 9600, bytesize=serial.SEVENBITS, parity=serial.PARITY_EVEN,
-                         stopbits=serial.STOPBITS_TWO, timeout=timeout)
+    try:
+        return serial.Serial(port, 9600, bytesize=serial.SEVENBITS, parity=serial.PARITY_EVEN,
+                             stopbits=serial.STOPBITS_TWO, timeout=timeout)
+    except (serial.SerialException, termios.error) as exc:
+        if "Invalid argument" not in str(exc):
+            raise
+        return serial.Serial(port, 9600, timeout=timeout)
 
 
 class RhinoClient:

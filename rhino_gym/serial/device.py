@@ -79,6 +79,9 @@ class SimDevice:
         if self.mode == "realtime":
             self._hold = seconds / self.speed
             return
+        self._advance(seconds)
+
+    def _advance(self, seconds: float) -> None:
         self._owed += seconds
         periods = int(self._owed / self.servo_period + 1e-9)
         if periods:
@@ -99,7 +102,7 @@ class SimDevice:
         now = time.monotonic() if now is None else now
         elapsed, self._wall = now - self._wall, now
         if self.mode == "realtime":
-            self.wait(min(elapsed, 0.5) * self.speed)  # a stalled host never makes the sim leap
+            self._advance(min(elapsed, 0.5) * self.speed)  # a stalled host never makes it leap
 
     def reset(self, seed: int | None = None) -> int | None:
         """A fresh workcell (the grader's hidden seed, or a client's ~RESET)."""
@@ -129,7 +132,7 @@ class SimDevice:
                     self.protocol_errors += 1
             line_time = (len(item) + 1 + len(reply)) * self.char_time
             if self.mode == "fast":
-                self.wait(line_time)
+                self._advance(line_time)
                 due = 0.0
             else:
                 due = (time.monotonic() + CONTROLLER_LATENCY + len(reply) * self.char_time
