@@ -1,0 +1,3 @@
+"""Hostile: never ends, never talks."""
+while True:
+    pass

@@ -1,0 +1,114 @@
+"""The grader: references score full marks, wrong ones less with reasons, hostile ones 0 and a file."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rhino_gym.grading.grader import PROJECTS, hidden_seed
+from rhino_gym.grading.grader import grade
+
+REPO = Path(__file__).resolve().parents[1]
+SUBMISSIONS = Path(__file__).parent / "submissions"
+
+
+def results_of(path: Path) -> dict:
+    data = json.loads(path.read_text())
+    assert {"score", "max_score", "execution_time", "output", "tests"} <= set(data)
+    for test in data["tests"]:
+        assert {"name", "score", "max_score", "status", "output", "visibility"} <= set(test)
+        assert test["status"] in ("passed", "failed")
+    assert data["score"] == pytest.approx(sum(t["score"] for t in data["tests"]))
+    return data
+
+
+@pytest.mark.parametrize("project", sorted(PROJECTS))
+def test_reference_solution_scores_full_marks_through_the_grader(project, tmp_path):
+    out = tmp_path / "results.json"
+    report = grade(project, REPO / "projects" / project / "solution.py", out, seed=11)
+    data = results_of(out)
+    assert data["score"] == data["max_score"] == 10, report.summary()
+
+
+def test_c_client_compiled_and_graded(tmp_path):
+    binary = tmp_path / "grasp_client"
+    subprocess.run(["gcc", "-O2", "-Wall", "-Werror", "-o", str(binary),
+                    str(REPO / "projects" / "grasp" / "grasp_client.c")], check=True)
+    grade("grasp", binary, tmp_path / "results.json", seed=4)
+    data = results_of(tmp_path / "results.json")
+    assert data["score"] == 10
+    assert "grasped: A stalled" in data["output"]
+
+
+@pytest.mark.parametrize("name,needle", [
+    ("grasp_infinite_loop.py", "time limit"),
+    ("grasp_crash.py", "exited with status 1"),
+    ("grasp_flood.py", "more than 64 KiB"),
+    ("grasp_wrong_port.py", "never sent a command"),
+])
+def test_hostile_submissions_get_zero_and_clear_feedback(tmp_path, name, needle):
+    out = tmp_path / "results.json"
+    grade("grasp", SUBMISSIONS / name, out, seed=1, time_limit=4.0)
+    data = results_of(out)
+    assert data["score"] == 0
+    feedback = data["output"] + "\n".join(t["output"] for t in data["tests"])
+    assert needle in feedback
+    assert len(data["output"]) < 10_000  # the flood is not copied into results.json
+    if name == "grasp_crash.py":
+        assert "the gripper code has a bug" in feedback
+
+
+def test_wrong_grasp_loses_the_stall_points_and_is_told_why(tmp_path):
+    out = tmp_path / "results.json"
+    grade("grasp", SUBMISSIONS / "grasp_never_clears.py", out, seed=2)
+    data = results_of(out)
+    tests = {t["name"]: t for t in data["tests"]}
+    assert 0 < data["score"] < 10
+    assert tests["block held between the fingers"]["status"] == "passed"
+    assert "never cleared with AX" in tests["stall detected and cleared with AX"]["output"]
+
+
+def test_manual_without_replay_scores_less_and_says_so(tmp_path):
+    out = tmp_path / "results.json"
+    grade("manual", SUBMISSIONS / "manual_no_replay.py", out, seed=3)
+    data = results_of(out)
+    tests = {t["name"]: t for t in data["tests"]}
+    assert data["score"] < 10
+    assert tests["return to the start"]["status"] == "passed"
+    assert tests["taught points"]["score"] == 0
+    assert "never rested there" in tests["taught points"]["output"]
+
+
+def test_starter_kinematics_and_missing_file_still_write_results(tmp_path):
+    out = tmp_path / "results.json"
+    grade("dirkin", REPO / "projects" / "dirkin" / "starter.py", out, seed=1)
+    assert results_of(out)["score"] == 0
+    grade("home", tmp_path / "nothing.py", out, seed=1)
+    data = results_of(out)
+    assert data["score"] == 0 and "No submission file" in data["tests"][0]["output"]
+
+
+def test_hidden_seed_comes_from_the_secret_which_the_student_never_sees(tmp_path, monkeypatch):
+    monkeypatch.setenv("RHINO_GRADER_SECRET", "s3cret-one")
+    first = hidden_seed("home", None)
+    monkeypatch.setenv("RHINO_GRADER_SECRET", "s3cret-two")
+    assert hidden_seed("home", None) != first
+    assert hidden_seed("home", 5) == 5
+    out = tmp_path / "results.json"
+    grade("home", SUBMISSIONS / "print_secret.py", out, time_limit=10)
+    data = results_of(out)
+    assert "secret: None" in data["output"] and "port: /dev/pts/" in data["output"]
+    assert "s3cret" not in out.read_text()
+
+
+def test_grade_command_line(tmp_path):
+    out = tmp_path / "r.json"
+    rhino_gym = Path(sys.executable).parent / "rhino-gym"
+    assert rhino_gym.exists(), "the console script is installed with the package"
+    done = subprocess.run([rhino_gym, "grade", "grasp", str(SUBMISSIONS / "grasp_crash.py"),
+                           "--results", str(out), "--seed", "2"], capture_output=True, text=True)
+    assert done.returncode == 0 and "GRASP: 0 / 10" in done.stdout
+    assert results_of(out)["score"] == 0
