@@ -116,7 +116,15 @@ def main(argv: list[str] | None = None) -> int:
     g.add_argument("--seed", type=int, help="the hidden variation (default: from "
                    "$RHINO_GRADER_SECRET)")
     g.add_argument("--time-limit", type=float, help="wall seconds for the submission")
+    t = sub.add_parser("teach", help="command mode: keys jog the motors (GUI or terminal)")
+    t.add_argument("--env", default="RhinoGym/Manual-v0")
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--terminal", action="store_true", help="the terminal interface even with a display")
     args = parser.parse_args(argv)
+    if args.command == "teach":
+        from rhino_gym.teach import teach
+
+        return teach(args.env, args.seed, args.terminal)
     if args.command == "grade":
         from rhino_gym.grading.grader import grade
 
