@@ -52,3 +52,15 @@ def test_ik_benchmark_short_run_solves_every_target(tmp_path):
     assert saved["closed_form"]["solved"] == 2000 == result["targets"]
     assert saved["closed_form"]["worst_position_error_cm"] < 1e-6
     assert saved["ikine_LM"]["solved"] == 5 and saved["speedup"] > 0
+
+
+def test_serial_latency_benchmark_short_run(tmp_path):
+    result = load_benchmark("serial_latency").run(count=300, out=tmp_path / "serial.json")
+    saved = json.loads((tmp_path / "serial.json").read_text())
+    for transport in ("pty", "tcp"):
+        figures = saved[transport]
+        assert figures["count"] == 300  # every A? was answered (measure() raises otherwise)
+        assert 0 < figures["p50_ms"] <= figures["p99_ms"] <= figures["max_ms"]
+        assert figures["commands_per_second"] > 0
+    assert saved["real_line_9600_7E2"]["round_trip_ms"] == pytest.approx(4 * 11 / 9600 * 1000)
+    assert result["targets"]["pty"].keys() == {"p99_at_most_1ms", "at_least_5000_per_second"}

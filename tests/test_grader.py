@@ -71,6 +71,16 @@ def test_wrong_grasp_loses_the_stall_points_and_is_told_why(tmp_path):
     assert "never cleared with AX" in tests["stall detected and cleared with AX"]["output"]
 
 
+def test_home_that_stops_at_the_switch_edge_gets_partial_credit_and_the_offsets(tmp_path):
+    out = tmp_path / "results.json"
+    grade("home", SUBMISSIONS / "home_stops_at_edge.py", out, seed=6)
+    data = results_of(out)
+    tests = {t["name"]: t for t in data["tests"]}
+    assert 0 < tests["every axis at hard home"]["score"] < 6
+    assert "stop at the middle of the switch window" in tests["every axis at hard home"]["output"]
+    assert data["score"] < 10
+
+
 def test_manual_without_replay_scores_less_and_says_so(tmp_path):
     out = tmp_path / "results.json"
     grade("manual", SUBMISSIONS / "manual_no_replay.py", out, seed=3)
