@@ -44,3 +44,29 @@ def test_starter_code_scores_zero_with_the_exception_shown():
     report = dirkin.check(load_submission(REPO / "projects" / "dirkin" / "starter.py"), seed=1)
     assert report.score == 0
     assert "NotImplementedError" in report.tests[0].output
+
+
+def test_invkin_program_takes_targets_from_a_file_over_the_serial_line(tmp_path):
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    from rhino_gym.serial import Server, SimDevice, serve_in_thread
+
+    targets = tmp_path / "targets.txt"
+    targets.write_text("# x y z w4 w5 w6\n30 5 10 0 0 -0.6065\n90 0 30 0 0 -0.6\n")
+    device = SimDevice("RhinoGym/Manual-v0", mode="fast")
+    server = Server(device, pty=True)
+    thread = serve_in_thread(server)
+    try:
+        done = subprocess.run([sys.executable, str(REPO / "projects" / "invkin" / "solution.py"),
+                               server.pty.path, str(targets)], capture_output=True, text=True,
+                              timeout=120)
+    finally:
+        server.stop()
+        thread.join(5)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == ["reached 30 5 10 0 0 -0.6065", "refused 90 0 30 0 0 -0.6"]
+    assert np.allclose(device.env.encoder_counts(), 0, atol=1)  # back at hard home
+    device.close()
