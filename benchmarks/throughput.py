@@ -160,19 +160,26 @@ def measure_panda(steps: int) -> dict | None:
 
 
 def run(episodes: int = 8, idle_substeps: int = 24_000, panda_steps: int = 2_000,
-        out: Path = RESULTS) -> dict:
+        out: Path = RESULTS, repeats: int = 3) -> dict:
     env = gymnasium.make("RhinoGym/Home-v0")
     logs = record_commands(env, episodes)
-    home_figures = measure_home(env, logs)
     traces = record_motor_commands(env, logs)
-    same_motion = measure_ceiling_same_motion(env, traces)
+    # Interleave env and ceiling runs and keep the fastest of `repeats` of each (as timeit
+    # does), so a busy moment on the machine cannot favour one side of the comparison.
+    homes, ceilings = [], []
+    for _ in range(repeats):
+        homes.append(measure_home(env, logs))
+        ceilings.append(measure_ceiling_same_motion(env, traces))
+    home_figures = min(homes, key=lambda f: f["wall_seconds"])
+    same_motion = min(ceilings, key=lambda f: f["wall_seconds"])
     idle = measure_ceiling_idle(env, idle_substeps)
     env.close()
     panda = measure_panda(panda_steps) if panda_steps else None
     result = {
         "machine": {"python": platform.python_version(), "processor": platform.machine(),
                     "pybullet_api": p.getAPIVersion()},
-        "workload": f"HOME reference solution, seeds 0..{episodes - 1}, replayed",
+        "workload": f"HOME reference solution, seeds 0..{episodes - 1}, replayed; "
+                    f"fastest of {repeats} interleaved repeats",
         "home_v0": home_figures,
         "raw_ceiling_same_motion": same_motion,
         "raw_ceiling_idle": idle,
@@ -211,9 +218,10 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--episodes", type=int, default=8, help="Home-v0 episodes")
     parser.add_argument("--idle-substeps", type=int, default=24_000)
     parser.add_argument("--panda-steps", type=int, default=2_000, help="0 skips panda-gym")
+    parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
-    return run(args.episodes, args.idle_substeps, args.panda_steps, args.out)
+    return run(args.episodes, args.idle_substeps, args.panda_steps, args.out, args.repeats)
 
 
 if __name__ == "__main__":

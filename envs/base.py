@@ -34,7 +34,7 @@ from rhino_gym.controller import CHANNELS, MarkIII, Result, ServoTiming, split_c
 from rhino_gym.render import draw_status
 from rhino_gym.robots import RobotSpec, load_robot
 from rhino_gym.sim import TIME_STEP, ServoLoop, World
-from rhino_gym.status import StatusOptions, status_line
+from rhino_gym.status import StatusOptions, fault_channels, status_line
 from rhino_gym.workcells import Block, WorkcellSpec, load_workcell
 
 COMMAND_CHARSET = "".join(chr(c) for c in range(32, 127)) + "\r\n"
@@ -258,8 +258,7 @@ class RhinoEnv(gym.Env):
             "protocol_errors": list(record.errors),
             "warnings": list(record.warnings),
             "events": [(e.time, e.kind, e.channel, e.message) for e in self._step_events],
-            "faults": {"stalled": "".join(ch for ch, s in zip(CHANNELS, c.stalled()) if s),
-                       "thermal": "".join(ch for ch, s in zip(CHANNELS, c.thermal()) if s)},
+            "faults": dict(zip(("stalled", "thermal"), fault_channels(c))),
             "status": self.status(),
             "time": c.time,
             "is_success": bool(self._is_success() if success is None else success),

@@ -16,6 +16,8 @@ Version History:
 """
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 from gymnasium import spaces
 
@@ -47,7 +49,12 @@ class HomeEnv(RhinoEnv):
 
     def home_offsets(self) -> list[int]:
         """True counts from hard home of each arm motor (F, E, D, C, B): ground truth."""
-        return [self.servo.counts[CHANNELS.index(m.channel)] for m in self.robot.motors]
+        counts = self.servo.counts
+        return [counts[index] for index in self._motor_indices]
+
+    @cached_property
+    def _motor_indices(self) -> list[int]:
+        return [CHANNELS.index(m.channel) for m in self.robot.motors]
 
     def _reward(self, success: bool) -> float:
         offsets = self.home_offsets()

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from rhino_gym.controller import CHANNELS, MarkIII
 
 
-_ERRORS_FORMAT = " ".join(f"{c}{{:+d}}" for c in CHANNELS)
+_ERRORS_FORMAT = " ".join(f"{c}%+d" for c in CHANNELS)
 
 
 @dataclass
@@ -22,27 +22,40 @@ class StatusOptions:
     last: bool = True
 
 
+def fault_channels(controller: MarkIII) -> tuple[str, str]:
+    """The channels now stalled, and those in thermal fault, as strings like "A"."""
+    stalled = thermal = ""
+    for channel, state in zip(CHANNELS, controller.channels):
+        if state.stalled:
+            stalled += channel
+        elif state.thermal:
+            thermal += channel
+    return stalled, thermal
+
+
 def status_line(controller: MarkIII, options: StatusOptions = StatusOptions(),
                 last_command: str = "", last_error: str = "") -> str:
-    """Format the status line, e.g. `t=  1.25 A+40 B+0 ... sw:B-F stall:A  D-45`."""
+    """Format the status line, e.g. `t=  1.25  A+40 B+0 ...  sw:BCDEF  STALL:A  > A?`.
+
+    Built every step, so it is plain %-formatting rather than anything clever.
+    """
     parts = []
     if options.time:
-        parts.append(f"t={controller.time:7.2f}")
+        parts.append("t=%7.2f" % controller.time)
     if options.errors:
-        parts.append(_ERRORS_FORMAT.format(*controller.errors()))
+        parts.append(_ERRORS_FORMAT % tuple(state.error for state in controller.channels))
     if options.switches:
-        closed = "".join(c for c, shut in zip(CHANNELS, controller.switch_closed) if shut)
-        parts.append(f"sw:{closed or '-'}")
+        closed = "".join([c for c, shut in zip(CHANNELS, controller.switch_closed) if shut])
+        parts.append("sw:" + (closed or "-"))
     if options.faults:
-        stalled = "".join(c for c, s in zip(CHANNELS, controller.stalled()) if s)
-        hot = "".join(c for c, s in zip(CHANNELS, controller.thermal()) if s)
+        stalled, thermal = fault_channels(controller)
         if stalled:
-            parts.append(f"STALL:{stalled}")
-        if hot:
-            parts.append(f"THERMAL:{hot}")
+            parts.append("STALL:" + stalled)
+        if thermal:
+            parts.append("THERMAL:" + thermal)
     if options.last:
         if last_error:
-            parts.append(f"ERR {last_error}")
+            parts.append("ERR " + last_error)
         elif last_command:
-            parts.append(f"> {last_command}")
+            parts.append("> " + last_command)
     return "  ".join(parts)

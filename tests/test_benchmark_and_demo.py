@@ -23,7 +23,7 @@ def load_benchmark(name):
 def test_throughput_benchmark_short_run_writes_its_figures(tmp_path):
     out = tmp_path / "throughput.json"
     result = load_benchmark("throughput").run(episodes=1, idle_substeps=600, panda_steps=0,
-                                              out=out)
+                                              out=out, repeats=1)
     saved = json.loads(out.read_text())
     assert saved["home_v0"]["steps"] == result["home_v0"]["steps"] > 50
     # the ceiling replays exactly the env's episodes: same substeps, same sim time
