@@ -13,12 +13,12 @@ reachable target solved.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
 import numpy as np
 
+from rhino_gym.benchmarking import write_results
 from rhino_gym.kinematics import (
     Status, inverse_kinematics_batch, joint_to_motor, to_roboticstoolbox, tool_configuration,
     tool_pose,
@@ -93,10 +93,7 @@ def run(targets: int = 100_000, lm_targets: int = 300, seed: int = 0, out: Path 
     print(f"{'ikine_LM':22}{lm_rate:14.0f}{f'{lm_solved}/{lm_targets}':>16}"
           f"{lm_worst if lm_worst is None else format(lm_worst, '20.2e')}")
     print(f"closed form is {result['speedup']:,.0f}x ikine_LM (target >= 1,000x)")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
-    print(f"results written to {out}")
-    return result
+    return write_results(result, out)
 
 
 def main(argv: list[str] | None = None) -> dict:

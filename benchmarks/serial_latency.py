@@ -13,7 +13,6 @@ least 5,000 commands per second on both transports.
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import subprocess
 import sys
@@ -23,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import serial
 
+from rhino_gym.benchmarking import write_results
 from rhino_gym.serial.linetime import char_time
 
 RESULTS = Path(__file__).parent / "results" / "serial_latency.json"
@@ -86,10 +86,7 @@ def run(count: int = 20_000, out: Path = RESULTS) -> dict:
     for name, f in (("pty (fast mode)", pty_figures), ("tcp (fast mode)", tcp_figures)):
         print(f"{name:24}{f['p50_ms']:10.3f}{f['p99_ms']:10.3f}{f['commands_per_second']:14.0f}")
     print(f"{'real line 9600 7E2':24}{line_ms:10.3f}{line_ms:10.3f}{1e3 / line_ms:14.0f}")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
-    print(f"results written to {out}")
-    return result
+    return write_results(result, out)
 
 
 def main(argv: list[str] | None = None) -> dict:

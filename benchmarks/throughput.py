@@ -21,7 +21,6 @@ factor at least 4x PandaReach-v3's.
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import time
 from pathlib import Path
@@ -30,6 +29,7 @@ import gymnasium
 import pybullet as p
 
 import rhino_gym  # noqa: F401
+from rhino_gym.benchmarking import write_results
 from rhino_gym.envs.line import EnvLine
 from rhino_gym.projects.home.solution import home
 
@@ -207,10 +207,7 @@ def run(episodes: int = 8, idle_substeps: int = 24_000, panda_steps: int = 2_000
     if panda:
         print(f"Home-v0's real-time factor is {result['rtf_ratio_home_over_panda']:.1f}x "
               f"PandaReach-v3's (target >= 4x)")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
-    print(f"results written to {out}")
-    return result
+    return write_results(result, out)
 
 
 def main(argv: list[str] | None = None) -> dict:

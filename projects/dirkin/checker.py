@@ -9,6 +9,7 @@ import numpy as np
 from rhino_gym.envs.base import RhinoEnv
 from rhino_gym.envs.line import EnvLine
 from rhino_gym.grading import Report
+from rhino_gym.grading.report import check_functions
 from rhino_gym.kinematics import counts_to_joint, joint_to_motor, tool_configuration
 from rhino_gym.robots import load_robot
 
@@ -122,19 +123,8 @@ def check_program(module: ModuleType, report: Report, rng, robot) -> None:
 
 def check(module: ModuleType, seed: int) -> Report:
     """Grade a DIRKIN submission (an imported module) on hidden cases drawn from seed."""
-    robot = load_robot()
-    report = Report("DIRKIN")
-    rng = np.random.default_rng(seed)
-    missing = [name for name in ("counts_to_joints", "joints_to_w", "report_pose")
-               if not callable(getattr(module, name, None))]
-    if missing:
-        report.output = f"The submission does not define {', '.join(missing)}."
-    checks = [("counts_to_joints", check_counts_to_joints, "counts to joint angles", 4.0),
-              ("joints_to_w", check_joints_to_w, "joint angles to w", 4.0),
-              ("report_pose", check_program, "the program's report against the sim", 2.0)]
-    for name, run, title, points in checks:
-        if name in missing:
-            report.add(title, 0.0, points, f"{name} is missing.")
-        else:
-            run(module, report, rng, robot)
-    return report
+    return check_functions("DIRKIN", module, [
+        ("counts_to_joints", check_counts_to_joints, "counts to joint angles", 4.0),
+        ("joints_to_w", check_joints_to_w, "joint angles to w", 4.0),
+        ("report_pose", check_program, "the program's report against the sim", 2.0),
+    ], seed, load_robot())

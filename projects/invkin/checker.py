@@ -9,6 +9,7 @@ import numpy as np
 from rhino_gym.envs.base import RhinoEnv
 from rhino_gym.envs.line import EnvLine
 from rhino_gym.grading import Report
+from rhino_gym.grading.report import check_functions
 from rhino_gym.kinematics import joint_to_motor, tool_configuration
 from rhino_gym.robots import load_robot
 
@@ -146,18 +147,8 @@ def check_program(module, report, rng, robot) -> None:
 
 def check(module: ModuleType, seed: int) -> Report:
     """Grade an INVKIN submission (an imported module) on hidden targets drawn from seed."""
-    robot = load_robot()
-    report = Report("INVKIN")
-    rng = np.random.default_rng(seed)
-    missing = [n for n in ("w_to_joints", "go_to") if not callable(getattr(module, n, None))]
-    if missing:
-        report.output = f"The submission does not define {', '.join(missing)}."
-    for name, run, title, points in [
-            ("w_to_joints", check_solutions, "inverse solutions", 4.0),
-            ("w_to_joints", check_refusals, "refusals of unreachable targets", 3.0),
-            ("go_to", check_program, "the program in the sim", 3.0)]:
-        if name in missing:
-            report.add(title, 0.0, points, f"{name} is missing.")
-        else:
-            run(module, report, rng, robot)
-    return report
+    return check_functions("INVKIN", module, [
+        ("w_to_joints", check_solutions, "inverse solutions", 4.0),
+        ("w_to_joints", check_refusals, "refusals of unreachable targets", 3.0),
+        ("go_to", check_program, "the program in the sim", 3.0),
+    ], seed, load_robot())

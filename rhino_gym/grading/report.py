@@ -71,6 +71,27 @@ class Report:
         return "\n".join(lines)
 
 
+def check_functions(project: str, module: ModuleType, checks: list, seed: int,
+                    robot) -> Report:
+    """Run a function project's checks; a function the submission lacks scores 0, said so.
+
+    checks: (function name, check(module, report, rng, robot), test name, points).
+    """
+    import numpy as np
+
+    report = Report(project)
+    rng = np.random.default_rng(seed)
+    missing = sorted({name for name, *_ in checks if not callable(getattr(module, name, None))})
+    if missing:
+        report.output = f"The submission does not define {', '.join(missing)}."
+    for name, run, title, points in checks:
+        if name in missing:
+            report.add(title, 0.0, points, f"{name} is missing.")
+        else:
+            run(module, report, rng, robot)
+    return report
+
+
 def load_submission(path: str | Path) -> ModuleType:
     """Import a student's Python file as a module of its own."""
     path = Path(path)
