@@ -64,3 +64,21 @@ def test_serial_latency_benchmark_short_run(tmp_path):
         assert figures["commands_per_second"] > 0
     assert saved["real_line_9600_7E2"]["round_trip_ms"] == pytest.approx(4 * 11 / 9600 * 1000)
     assert result["targets"]["pty"].keys() == {"p99_at_most_1ms", "at_least_5000_per_second"}
+
+
+def test_ppo_baseline_short_run_trains_saves_and_evaluates(tmp_path):
+    from stable_baselines3 import PPO
+
+    spec = importlib.util.spec_from_file_location("train_ppo", REPO / "baselines" / "train_ppo.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    result = module.train("RhinoGym/Reach-v0", timesteps=256, out=tmp_path, max_steps=40,
+                          n_steps=128, eval_episodes=2, progress=False)
+    assert result["timesteps"] == 256 and 0.0 <= result["evaluation"]["success_rate"] <= 1.0
+    assert (tmp_path / "learning_curve.png").read_bytes()[:4] == b"\x89PNG"
+    model = PPO.load(tmp_path / "model.zip")
+    env = module.make_env("RhinoGym/Reach-v0", 40)
+    obs, _ = env.reset(seed=0)
+    action, _ = model.predict(obs, deterministic=True)
+    assert env.action_space.contains(action)
+    env.close()

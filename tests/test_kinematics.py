@@ -131,3 +131,14 @@ def test_envelope_section_and_its_picture(robot, tmp_path):
     assert points[:, 0].max() > 55  # out in front, near the 62 cm horizontal reach
     path = plot_envelope(robot, tmp_path / "envelope.png", samples=20_000)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_servo_rounding_agrees_with_the_batch_rounding(robot):
+    from rhino_gym.kinematics.coupling import round_count
+
+    rng = np.random.default_rng(9)
+    phi = robot.phi_home + rng.uniform(-1, 1, (2000, 5))
+    batch = motor_to_counts(phi, robot)
+    per_count = np.array([m.rad_per_count for m in robot.motors])
+    scalar = [[round_count(x) for x in row] for row in (phi - robot.phi_home) / per_count]
+    assert np.array_equal(batch, np.array(scalar))

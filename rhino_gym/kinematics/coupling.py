@@ -47,5 +47,5 @@ def joint_to_counts(q: np.ndarray, robot: RobotSpec) -> np.ndarray:
 
 
 def round_count(exact: float) -> int:
-    """Scalar twin of the rounding in motor_to_counts, for the servo's hot loop."""
+    """Scalar twin of the rounding in motor_to_counts, for the servo's encoders."""
     return int(exact + 0.5) if exact >= 0 else -int(-exact + 0.5)

@@ -26,6 +26,7 @@ import numpy as np
 import pybullet as p
 
 from rhino_gym.controller import CHANNELS, MarkIII
+from rhino_gym.kinematics.coupling import round_count
 from rhino_gym.sim.world import CM, World
 
 POSITION_GAIN = 0.2  # PyBullet position-motor gain: settles a count in about 0.1 s
@@ -88,12 +89,10 @@ class ServoLoop:
         old = self.counts
         counts = [0] * 8
         for angle, (channel, home, per_count, *_rest) in zip(phi, self._motors):
-            x = (angle - home) / per_count
-            counts[channel] = int(x + 0.5) if x >= 0 else -int(-x + 0.5)  # round_count
+            counts[channel] = round_count((angle - home) / per_count)
         grip = self._grip
         if grip is not None:
-            x = (positions[5] + positions[6]) * 0.5 / grip[1]
-            counts[grip[0]] = int(x + 0.5) if x >= 0 else -int(-x + 0.5)
+            counts[grip[0]] = round_count((positions[5] + positions[6]) * 0.5 / grip[1])
         self.counts = counts
         controller = self.controller
         if report:

@@ -1,0 +1,119 @@
+"""Train stable-baselines3 PPO on a rhino-gym env (state observations, counts actions).
+
+    python baselines/train_ppo.py --env RhinoGym/Reach-v0 --timesteps 200000
+
+Writes to --out: the model (model.zip), the Monitor log, a learning-curve plot
+(learning_curve.png) and results.json (success rate and mean return of the
+trained policy on fresh seeds, timesteps, wall time). Needs the `rl` extra
+(stable-baselines3, torch, tqdm, rich) for the progress bar.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import gymnasium
+import numpy as np
+
+import rhino_gym  # noqa: F401
+from rhino_gym.benchmarking import write_results
+
+OUT = Path(__file__).parent / "results"
+
+
+def make_env(env_id: str, max_steps: int | None, monitor: Path | None = None):
+    from stable_baselines3.common.monitor import Monitor
+
+    kwargs = {"obs_mode": "state", "action_mode": "counts"}
+    if max_steps:
+        kwargs["max_episode_steps"] = max_steps
+    env = gymnasium.make(env_id, **kwargs)
+    return Monitor(env, str(monitor) if monitor else None)
+
+
+def evaluate(model, env_id: str, episodes: int, max_steps: int | None, seed: int) -> dict:
+    env = make_env(env_id, max_steps)
+    successes, returns = 0, []
+    for episode in range(episodes):
+        obs, _ = env.reset(seed=seed + 10_000 + episode)  # seeds never trained on
+        total, done, info = 0.0, False, {}
+        while not done:
+            action, _ = model.predict(obs, deterministic=True)
+            obs, reward, terminated, truncated, info = env.step(action)
+            total += float(reward)
+            done = terminated or truncated
+        successes += bool(info.get("is_success"))
+        returns.append(total)
+    env.close()
+    return {"episodes": episodes, "success_rate": successes / episodes,
+            "mean_return": float(np.mean(returns))}
+
+
+def plot_learning_curve(monitor_csv: Path, path: Path) -> Path | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = np.genfromtxt(monitor_csv, delimiter=",", skip_header=2)
+    if rows.size == 0:
+        return None
+    rows = np.atleast_2d(rows)
+    steps, returns = np.cumsum(rows[:, 1]), rows[:, 0]
+    window = max(1, len(returns) // 20)
+    smooth = np.convolve(returns, np.ones(window) / window, mode="valid")
+    fig, ax = plt.subplots(figsize=(6.4, 4), dpi=110)
+    ax.plot(steps, returns, alpha=0.3, label="episode return")
+    ax.plot(steps[window - 1:], smooth, label=f"mean of {window}")
+    ax.set_xlabel("timesteps")
+    ax.set_ylabel("return")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def train(env_id: str = "RhinoGym/Reach-v0", timesteps: int = 200_000, seed: int = 0,
+          out: Path = OUT / "reach_ppo", max_steps: int | None = None, n_steps: int = 1024,
+          eval_episodes: int = 20, progress: bool = True) -> dict:
+    from stable_baselines3 import PPO
+
+    out.mkdir(parents=True, exist_ok=True)
+    env = make_env(env_id, max_steps, out / "train")
+    model = PPO("MultiInputPolicy", env, n_steps=n_steps, batch_size=min(256, n_steps),
+                seed=seed, verbose=0, device="cpu")
+    start = time.perf_counter()
+    try:
+        model.learn(timesteps, progress_bar=progress)
+    except ImportError:  # tqdm/rich missing: train without the bar
+        model.learn(timesteps)
+    wall = time.perf_counter() - start
+    model.save(out / "model")
+    env.close()
+    result = {"env": env_id, "timesteps": timesteps, "seed": seed, "wall_seconds": wall,
+              "evaluation": evaluate(model, env_id, eval_episodes, max_steps, seed)}
+    curve = plot_learning_curve(out / "train.monitor.csv", out / "learning_curve.png")
+    result["learning_curve"] = str(curve) if curve else None
+    print(f"{env_id}: {timesteps} timesteps in {wall:.0f} s; success rate "
+          f"{result['evaluation']['success_rate']:.0%} on {eval_episodes} fresh seeds")
+    return write_results(result, out / "results.json")
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="RhinoGym/Reach-v0")
+    parser.add_argument("--timesteps", type=int, default=200_000)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--max-steps", type=int, help="episode length (default: the env's)")
+    parser.add_argument("--eval-episodes", type=int, default=20)
+    parser.add_argument("--out", type=Path, default=None)
+    args = parser.parse_args(argv)
+    out = args.out or OUT / f"{args.env.split('/')[-1].split('-')[0].lower()}_ppo"
+    return train(args.env, args.timesteps, args.seed, out, args.max_steps,
+                 eval_episodes=args.eval_episodes)
+
+
+if __name__ == "__main__":
+    main()
