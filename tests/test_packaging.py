@@ -16,9 +16,10 @@ def test_non_editable_install_makes_home_from_another_folder(tmp_path):
     assert not (target / "envs").exists()  # everything lives under rhino_gym
     assert (target / "rhino_gym" / "urdf" / "rhino_xr3.urdf").is_file()
     script = (
-        "import sys, gymnasium, rhino_gym\n"
+        "import sys, gymnasium\n"
+        "env = gymnasium.make('rhino_gym:RhinoGym/Home-v0')  # imports the package itself\n"
+        "import rhino_gym\n"
         "assert rhino_gym.__file__.startswith(sys.argv[1]), rhino_gym.__file__\n"
-        "env = gymnasium.make('RhinoGym/Home-v0')\n"
         "obs, info = env.reset(seed=0)\n"
         "obs, *_ = env.step('IA')\n"
         "assert len(obs) == 1\n"
