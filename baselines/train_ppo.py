@@ -2,7 +2,8 @@
 
     python baselines/train_ppo.py --env RhinoGym/Reach-v0 --timesteps 200000
 
-Writes to --out: the model (model.zip), the Monitor log, a learning-curve plot
+Writes to --out: the model (model.zip) and its observation statistics
+(vecnormalize.pkl, load with VecNormalize.load), the Monitor log, a learning-curve plot
 (learning_curve.png) and results.json (success rate and mean return of the
 trained policy on fresh seeds, timesteps, wall time). Needs the `rl` extra
 (stable-baselines3, torch, tqdm, rich) for the progress bar.
@@ -32,14 +33,17 @@ def make_env(env_id: str, max_steps: int | None, monitor: Path | None = None):
     return Monitor(env, str(monitor) if monitor else None)
 
 
-def evaluate(model, env_id: str, episodes: int, max_steps: int | None, seed: int) -> dict:
+def evaluate(model, normalizer, env_id: str, episodes: int, max_steps: int | None,
+             seed: int) -> dict:
+    """Success rate and mean return on seeds never trained on (observations normalised
+    with the training statistics)."""
     env = make_env(env_id, max_steps)
     successes, returns = 0, []
     for episode in range(episodes):
-        obs, _ = env.reset(seed=seed + 10_000 + episode)  # seeds never trained on
+        obs, _ = env.reset(seed=seed + 10_000 + episode)
         total, done, info = 0.0, False, {}
         while not done:
-            action, _ = model.predict(obs, deterministic=True)
+            action, _ = model.predict(normalizer.normalize_obs(obs), deterministic=True)
             obs, reward, terminated, truncated, info = env.step(action)
             total += float(reward)
             done = terminated or truncated
@@ -79,9 +83,13 @@ def train(env_id: str = "RhinoGym/Reach-v0", timesteps: int = 200_000, seed: int
           out: Path = OUT / "reach_ppo", max_steps: int | None = None, n_steps: int = 1024,
           eval_episodes: int = 20, progress: bool = True) -> dict:
     from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     out.mkdir(parents=True, exist_ok=True)
-    env = make_env(env_id, max_steps, out / "train")
+    # counts and centimetres differ by orders of magnitude: normalise what PPO sees
+    env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, max_steps, out / "train")]),
+                       norm_obs=True, norm_reward=True)
+    env.seed(seed)
     model = PPO("MultiInputPolicy", env, n_steps=n_steps, batch_size=min(256, n_steps),
                 seed=seed, verbose=0, device="cpu")
     start = time.perf_counter()
@@ -91,9 +99,11 @@ def train(env_id: str = "RhinoGym/Reach-v0", timesteps: int = 200_000, seed: int
         model.learn(timesteps)
     wall = time.perf_counter() - start
     model.save(out / "model")
-    env.close()
+    env.save(str(out / "vecnormalize.pkl"))
+    env.training = False
     result = {"env": env_id, "timesteps": timesteps, "seed": seed, "wall_seconds": wall,
-              "evaluation": evaluate(model, env_id, eval_episodes, max_steps, seed)}
+              "evaluation": evaluate(model, env, env_id, eval_episodes, max_steps, seed)}
+    env.close()
     curve = plot_learning_curve(out / "train.monitor.csv", out / "learning_curve.png")
     result["learning_curve"] = str(curve) if curve else None
     print(f"{env_id}: {timesteps} timesteps in {wall:.0f} s; success rate "

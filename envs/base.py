@@ -8,9 +8,11 @@ here once.
 Action: one step takes a string of one or more controller commands separated
 by CR (LF and CRLF work too), executed in order at the start of the step; the
 empty string just waits. Then the sim runs one control period (default 50 ms of
-sim time, 12 physics substeps of 1/240 s). With action_mode="counts" the
-action is instead a Box of six numbers in [-1, 1], sent as moves of
-round(95 a) counts on channels F, E, D, C, B, A (for learning agents).
+sim time, 6 physics substeps of 1/120 s). With action_mode="counts" the
+action is instead a Box of six numbers in [-1, 1] for channels F, E, D, C, B,
+A (for learning agents): a = 1 moves a motor as far as it can travel in one
+control period at full speed, so the error counters never pile up and an
+action of zero stops the arm within a step.
 
 Observation: obs_mode="controller" gives only what a program on the serial line
 sees: the reply bytes of this step's commands, as a string. obs_mode="state"
@@ -101,10 +103,19 @@ class RhinoEnv(gym.Env):
         self.observation_space = (spaces.Text(MAX_COMMAND_LENGTH, min_length=0, charset=REPLY_CHARSET)
                                   if obs_mode == "controller" else self._state_space())
         self._record = StepRecord()
+        self._counts_per_step = self._full_speed_counts(control_period)
         self._start_counts = [0] * 8
         self._last_command = self._last_error = ""
         self._events_seen = 0
         self._step_events: list = []
+
+    def _full_speed_counts(self, period: float) -> np.ndarray:
+        """Counts each of F, E, D, C, B, A travels in one control period at full speed."""
+        speeds = {m.channel: m.max_speed / m.rad_per_count for m in self.robot.motors}
+        grip = self.robot.gripper
+        if grip is not None:
+            speeds[grip.channel] = grip.max_speed / grip.cm_per_count
+        return np.array([max(1.0, speeds.get(c, 0.0) * period) for c in COUNTS_CHANNELS])
 
     # -- hooks for tasks ---------------------------------------------------------------------
     def _layout(self, rng: np.random.Generator) -> Layout:
@@ -196,8 +207,9 @@ class RhinoEnv(gym.Env):
 
     def _action_text(self, action) -> str:
         if self.action_mode == "counts":
-            moves = np.clip(np.round(np.asarray(action, dtype=float) * 95), -95, 95).astype(int)
-            return "\r".join(f"{c}{n:+d}" for c, n in zip(COUNTS_CHANNELS, moves) if n)
+            scaled = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self._counts_per_step
+            return "\r".join(f"{c}{n:+d}" for c, n in zip(COUNTS_CHANNELS, np.round(scaled).astype(int))
+                              if n)
         if isinstance(action, bytes):
             return action.decode("latin-1")
         if not isinstance(action, str):

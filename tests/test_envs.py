@@ -105,8 +105,11 @@ def test_several_commands_in_one_step_run_in_order(make_env):
 def test_counts_action_sends_moves_on_every_channel(make_env):
     env = make_env("RhinoGym/Home-v0", obs_mode="state", action_mode="counts")
     env.reset(seed=2)
-    _, _, _, _, info = env.step(np.array([0.5, -1.0, 0.0, 0.2, 0.0, 1.0], np.float32))
-    assert info["commands"] == ["F+48", "E-95", "C+19", "A+95"]
+    _, _, _, _, info = env.step(np.array([1.0, -1.0, 0.0, 0.5, 0.0, 1.0], np.float32))
+    # a = 1 is one control period at full speed: F 6 deg/s, E C 8 deg/s, A 2 cm/s
+    assert info["commands"] == ["F+1", "E-4", "C+2", "A+5"]
+    _, _, _, _, info = env.step(np.zeros(6, np.float32))
+    assert info["commands"] == []
 
 
 def test_rgb_render_has_the_status_line_and_overhead_camera_is_grayscale(make_env):
