@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-$(shell cat setup.cfg pyproject.toml | cksum | cut -d' ' -f1)
 
-.PHONY: demo test bench venv clean
+.PHONY: demo test bench baseline venv clean
 
 venv: $(STAMP)
 
@@ -25,6 +25,12 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[bench]'
 	$(PY) benchmarks/throughput.py
+	$(PY) benchmarks/serial_latency.py
+	$(PY) benchmarks/ik.py
+
+baseline: $(STAMP)
+	$(PY) -m pip install --quiet -e '.[rl]'
+	$(PY) baselines/train_ppo.py --env RhinoGym/Reach-v0
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

@@ -108,6 +108,7 @@ class RhinoEnv(gym.Env):
         self._last_command = self._last_error = ""
         self._events_seen = 0
         self._step_events: list = []
+        self._status_text = -1  # the GUI's status-line item, once drawn
 
     def _full_speed_counts(self, period: float) -> np.ndarray:
         """Counts each of F, E, D, C, B, A travels in one control period at full speed."""
@@ -289,7 +290,9 @@ class RhinoEnv(gym.Env):
             return None
         if self.render_mode == "rgb_array":
             return draw_status(self.world.view_image(), self.status())
-        if not self.world.gui:  # "human" without a display: the status line on the terminal
+        if self.world.gui:  # the status line over the PyBullet window's scene
+            self._status_text = self.world.show_text(self.status(), self._status_text)
+        else:  # "human" without a display: the status line on the terminal
             sys.stdout.write("\r" + self.status()[:150].ljust(150))
             sys.stdout.flush()
         return None

@@ -70,7 +70,8 @@ def serve(args: argparse.Namespace) -> int:
 
     if not args.pty and args.tcp is None:
         args.pty = True
-    device = SimDevice(args.env, seed=args.seed, mode=args.mode, baud=args.baud)
+    kwargs = {"render_mode": "human"} if args.view else {}
+    device = SimDevice(args.env, seed=args.seed, mode=args.mode, baud=args.baud, **kwargs)
     device.speed = args.speed
     server = Server(device, pty=args.pty, link=args.link, tcp_port=args.tcp, host=args.host,
                     status_stream=None if args.quiet else sys.stderr,
@@ -103,6 +104,8 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--tcp", type=int, metavar="PORT", help="serve on TCP too (0 picks a port)")
     s.add_argument("--host", default="127.0.0.1")
     s.add_argument("--quiet", action="store_true", help="do not print the status line")
+    s.add_argument("--view", action="store_true",
+                   help="show the PyBullet GUI with the status line (needs a display)")
     s.add_argument("--status-every", type=float, default=1.0, help="seconds between status lines")
     d = sub.add_parser("demo", help="run the HOME reference solution and save a GIF")
     d.add_argument("--seed", type=int, default=7)

@@ -104,10 +104,7 @@ def run_gui(env) -> int:
                     commands.append(command)
         if not going:
             break
-        env.step("\r".join(commands))
-        p.addUserDebugText(env.unwrapped.status(), [-0.3, -0.4, 0.75], textSize=1.2,
-                           replaceItemUniqueId=getattr(run_gui, "_text", -1),
-                           physicsClientId=client)
+        env.step("\r".join(commands))  # render_mode "human" redraws the status line
         time.sleep(max(0.0, period - (time.monotonic() - start)))
     return 0
 

@@ -147,13 +147,17 @@ class Server:
         self._add(self.tcp_client)
 
     def _print_status(self) -> None:
-        if self.status_stream is None:
+        """The status line on the terminal, and in the GUI view when there is one."""
+        if self.status_stream is None and self.device.env.render_mode != "human":
             return
         now = time.monotonic()
         if now - self._last_status >= self.status_every:
             self._last_status = now
-            self.status_stream.write(self.device.env.status() + "\n")
-            self.status_stream.flush()
+            if self.status_stream is not None:
+                self.status_stream.write(self.device.env.status() + "\n")
+                self.status_stream.flush()
+            if self.device.env.render_mode == "human" and self.device.env.world.gui:
+                self.device.env.render()
 
     def close(self) -> None:
         for endpoint in list(self.endpoints.values()):

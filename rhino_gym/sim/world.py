@@ -192,6 +192,12 @@ class World:
         p.applyExternalForce(self.arm, self.links[link], force, position, p.WORLD_FRAME,
                              physicsClientId=self.client)
 
+    def show_text(self, text: str, replace: int = -1) -> int:
+        """Draw (or redraw) a line of text in the GUI's scene; returns its item id."""
+        return p.addUserDebugText(text, [-0.35, -0.45, 0.78], textColorRGB=[0.1, 0.5, 0.1],
+                                  textSize=1.2, replaceItemUniqueId=replace,
+                                  physicsClientId=self.client)
+
     def close(self) -> None:
         if self.client is not None and p.isConnected(self.client):
             p.disconnect(self.client)
