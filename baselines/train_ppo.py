@@ -105,7 +105,7 @@ def train(env_id: str = "RhinoGym/Reach-v0", timesteps: int = 200_000, seed: int
               "evaluation": evaluate(model, env, env_id, eval_episodes, max_steps, seed)}
     env.close()
     curve = plot_learning_curve(out / "train.monitor.csv", out / "learning_curve.png")
-    result["learning_curve"] = str(curve) if curve else None
+    result["learning_curve"] = curve.name if curve else None
     print(f"{env_id}: {timesteps} timesteps in {wall:.0f} s; success rate "
           f"{result['evaluation']['success_rate']:.0%} on {eval_episodes} fresh seeds")
     return write_results(result, out / "results.json")

@@ -9,6 +9,7 @@ import gymnasium
 
 import rhino_gym  # noqa: F401  (registers the envs)
 from rhino_gym.render import save_gif
+from rhino_gym.serial.linetime import BAUD_RATES
 
 
 class RecordingLine:
@@ -97,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--env", default="RhinoGym/Home-v0", help="the workcell's env id")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--mode", choices=["fast", "realtime"], default="realtime")
-    s.add_argument("--baud", type=int, choices=[300, 1200, 9600], default=9600)
+    s.add_argument("--baud", type=int, choices=BAUD_RATES, default=9600)
     s.add_argument("--speed", type=float, default=1.0, help="realtime: sim seconds per wall second")
     s.add_argument("--pty", action="store_true", help="serve on a pseudo-terminal (the default)")
     s.add_argument("--link", help="also make this symlink to the pty (removed on exit)")

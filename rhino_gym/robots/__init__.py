@@ -14,7 +14,6 @@ import numpy as np
 from rhino_gym.datafile import DataFileError, Reader, read_toml, resolve
 
 ROBOT_DIR = Path(__file__).parent
-ARM_CHANNELS = "FEDCB"  # motors of axes 1..5, in axis order
 
 
 @dataclass(frozen=True)
@@ -159,5 +158,4 @@ def load_robot(name_or_path: str | Path = "rhino_xr3") -> RobotSpec:
     return RobotSpec(name, path, tuple(rows), coupling, tuple(motors), gripper, servo)
 
 
-__all__ = ["DHRow", "Motor", "Gripper", "Servo", "RobotSpec", "load_robot", "DataFileError",
-           "ARM_CHANNELS"]
+__all__ = ["DHRow", "Motor", "Gripper", "Servo", "RobotSpec", "load_robot", "DataFileError"]

@@ -6,7 +6,6 @@ this class hands out is in cm and radians, like the kinematics.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from importlib import resources
 
@@ -180,10 +179,6 @@ class World:
         return tuple(bool(p.getContactPoints(self.arm, body, link, -1, physicsClientId=self.client))
                      for link in self.finger_links)  # type: ignore[return-value]
 
-    def arm_contacts(self, body: int) -> int:
-        """Number of contact points between the arm and a body (the table, a block)."""
-        return len(p.getContactPoints(self.arm, body, physicsClientId=self.client))
-
     # -- acting ------------------------------------------------------------------------------
     def push(self, link: str, force: tuple[float, float, float]) -> None:
         """Apply an outside force (N, world frame) at a link's origin for the next substep."""
@@ -229,8 +224,3 @@ class World:
                                             physicsClientId=self.client)
         return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3].copy()
 
-
-def yaw_of(quaternion: np.ndarray) -> float:
-    """Yaw (rad) of a quaternion x, y, z, w."""
-    x, y, z, w = quaternion
-    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))

@@ -6,7 +6,7 @@ instructor's own. Lengths stay in cm here; the sim converts to metres.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from rhino_gym.datafile import Reader, read_toml, resolve
@@ -52,10 +52,6 @@ class WorkcellSpec:
     blocks: tuple[Block, ...]
     camera: Camera
     inputs: tuple[int, ...]
-
-    def with_blocks(self, blocks: tuple[Block, ...]) -> "WorkcellSpec":
-        """A copy with other blocks: tasks draw their own layouts from the seed."""
-        return replace(self, blocks=blocks)
 
 
 def _triple(r: Reader, key: str) -> tuple[float, float, float]:
