@@ -81,14 +81,16 @@ def plot_learning_curve(monitor_csv: Path, path: Path) -> Path | None:
 
 def train(env_id: str = "RhinoGym/Reach-v0", timesteps: int = 200_000, seed: int = 0,
           out: Path = OUT / "reach_ppo", max_steps: int | None = None, n_steps: int = 1024,
-          eval_episodes: int = 20, progress: bool = True) -> dict:
+          eval_episodes: int = 20, progress: bool = True, n_envs: int = 1) -> dict:
     from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     out.mkdir(parents=True, exist_ok=True)
+    factories = [lambda i=i: make_env(env_id, max_steps, out / ("train" if i == 0 else f"train{i}"))
+                 for i in range(n_envs)]
+    vec = SubprocVecEnv(factories) if n_envs > 1 else DummyVecEnv(factories)
     # counts and centimetres differ by orders of magnitude: normalise what PPO sees
-    env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, max_steps, out / "train")]),
-                       norm_obs=True, norm_reward=True)
+    env = VecNormalize(vec, norm_obs=True, norm_reward=True)
     env.seed(seed)
     model = PPO("MultiInputPolicy", env, n_steps=n_steps, batch_size=min(256, n_steps),
                 seed=seed, verbose=0, device="cpu")
@@ -118,11 +120,12 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--max-steps", type=int, help="episode length (default: the env's)")
     parser.add_argument("--eval-episodes", type=int, default=20)
+    parser.add_argument("--n-envs", type=int, default=1, help="environments in parallel processes")
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args(argv)
     out = args.out or OUT / f"{args.env.split('/')[-1].split('-')[0].lower()}_ppo"
     return train(args.env, args.timesteps, args.seed, out, args.max_steps,
-                 eval_episodes=args.eval_episodes)
+                 eval_episodes=args.eval_episodes, n_envs=args.n_envs)
 
 
 if __name__ == "__main__":
