@@ -81,8 +81,8 @@ class RhinoEnv(gym.Env):
                              f"got {render_mode!r}")
         substeps = round(control_period / TIME_STEP)
         if substeps < 1 or abs(substeps * TIME_STEP - control_period) > 1e-9:
-            raise ValueError(f"control_period must be a whole number of 1/240 s substeps, "
-                             f"got {control_period}")
+            raise ValueError(f"control_period must be a whole number of {TIME_STEP:.6f} s "
+                             f"physics substeps (1/{round(1 / TIME_STEP)} s), got {control_period}")
         self.obs_mode, self.action_mode, self.render_mode = obs_mode, action_mode, render_mode
         self.robot = robot if isinstance(robot, RobotSpec) else load_robot(robot)
         self.workcell = workcell if isinstance(workcell, WorkcellSpec) else load_workcell(workcell)
@@ -158,6 +158,7 @@ class RhinoEnv(gym.Env):
         self._last_command = self._last_error = ""
         self._record = StepRecord()
         self._step_events = []
+        self._status_text = -1  # the rebuild removed the GUI's text
         self._on_reset()
         return self._observation(), self._info()
 
