@@ -119,6 +119,10 @@ class MarkIII:
         self.counts.clear()
         self.event_total = 0
 
+    def report_line_error(self, message: str) -> None:
+        """A transport's refusal (an overlong line) counts as a protocol error here too."""
+        self._report("protocol-error", None, message)
+
     def _report(self, kind: str, channel: str | None, message: str) -> None:
         self.events.append(Event(self.time, kind, channel, message))
         self.counts[kind] = self.counts.get(kind, 0) + 1

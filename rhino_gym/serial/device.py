@@ -119,8 +119,7 @@ class SimDevice:
         for item in connection.assembler.feed(data):
             if isinstance(item, ProtocolError):
                 self.protocol_errors += 1
-                self.env.controller.counts["protocol-error"] = \
-                    self.env.controller.counts.get("protocol-error", 0) + 1
+                self.env.controller.report_line_error(str(item))
                 continue
             self.commands += 1
             if item.startswith(PREFIX):
