@@ -67,6 +67,7 @@ class ServoLoop:
         self.counts = [0] * 8  # encoder counts from hard home, by channel
         self.targets = [0] * 8  # counts each motor is driven toward: encoder + drive error
         self._velocities: list[float] | None = None
+        self._drive: list[int] = []  # the drive the motor speeds were last set from
         self.pushes: list[tuple[str, tuple[float, float, float]]] = []
         self.sync()
 
@@ -79,7 +80,7 @@ class ServoLoop:
         """One servo period: report encoder motion over dt, then set the motor speeds."""
         self._servo(dt, report=True)
 
-    def _servo(self, dt: float, report: bool) -> None:
+    def _servo(self, dt: float, report: bool, period: float | None = None) -> None:
         """Encoders, controller bookkeeping, switches, then speeds that land each motor on
         its target count by the next update (assumed dt away). One pass: this runs every
         servo period."""
@@ -98,10 +99,11 @@ class ServoLoop:
         if report:
             controller.process(dt, [new - was for new, was in zip(counts, old)])
         drive = controller.drive()
+        self._drive = drive
         targets = [count + error for count, error in zip(counts, drive)]
         self.targets = targets
         closed = controller.switch_closed
-        period = dt if dt > 0 else self.period
+        period = period or (dt if dt > 0 else self.period)
         rates = []
         for angle, (channel, home, per_count, vmax, low, high, window) in zip(phi, self._motors):
             count = counts[channel]
@@ -129,6 +131,9 @@ class ServoLoop:
         """Advance the physics by `substeps`, with a servo update every servo period."""
         world = self.world
         cid = world.client
+        if self.controller.drive() != self._drive:  # commands since the last update: act now
+            self._servo(0.0, report=False, period=min(self.servo_substeps, substeps)
+                        * world.time_step)
         done = 0
         while done < substeps:
             chunk = min(self.servo_substeps, substeps - done)
