@@ -68,55 +68,63 @@ class ServoLoop:
         self.targets = [0] * 8  # counts each motor is driven toward: encoder + drive error
         self._velocities: list[float] | None = None
         self._drive: list[int] = []  # the drive the motor speeds were last set from
+        self._positions: list[float] = []  # joints as last sensed (nothing moves in between)
+        self._phi: tuple[float, ...] = ()
         self.pushes: list[tuple[str, tuple[float, float, float]]] = []
         self.sync()
 
     def sync(self) -> None:
         """Re-read the encoders without reporting motion (after a teleport or reset)."""
         self._velocities = None
-        self._servo(0.0, report=False)
+        self._sense(0.0, report=False)
+        self._command(self.period)
 
     def update(self, dt: float) -> None:
         """One servo period: report encoder motion over dt, then set the motor speeds."""
-        self._servo(dt, report=True)
+        self._sense(dt, report=True)
+        self._command(dt if dt > 0 else self.period)
 
-    def _servo(self, dt: float, report: bool, period: float | None = None) -> None:
-        """Encoders, controller bookkeeping, switches, then speeds that land each motor on
-        its target count by the next update (assumed dt away). One pass: this runs every
-        servo period."""
+    def _sense(self, dt: float, report: bool) -> None:
+        """Encoders from the joints, then the controller's bookkeeping and switches."""
         positions = [s[0] for s in p.getJointStates(self.world.arm, self.joints,
                                                     physicsClientId=self.world.client)]
         phi = self._phi_of_q(positions)
         old = self.counts
         counts = [0] * 8
-        for angle, (channel, home, per_count, *_rest) in zip(phi, self._motors):
+        for angle, (channel, home, per_count, *_mid, window) in zip(phi, self._motors):
             counts[channel] = round_count((angle - home) / per_count)
         grip = self._grip
         if grip is not None:
             counts[grip[0]] = round_count((positions[5] + positions[6]) * 0.5 / grip[1])
-        self.counts = counts
+        self.counts, self._positions, self._phi = counts, positions, phi
         controller = self.controller
         if report:
             controller.process(dt, [new - was for new, was in zip(counts, old)])
-        drive = controller.drive()
+        closed = controller.switch_closed
+        for channel, *_mid, window in self._motors:
+            closed[channel] = window[0] <= counts[channel] <= window[1]
+        if grip is not None:
+            closed[grip[0]] = grip[3][0] <= counts[grip[0]] <= grip[3][1]
+
+    def _command(self, period: float) -> None:
+        """Speeds that land each motor on its target count (encoder + drive error) one
+        period from now, from the joints as last sensed."""
+        drive = self.controller.drive()
         self._drive = drive
+        counts, positions = self.counts, self._positions
         targets = [count + error for count, error in zip(counts, drive)]
         self.targets = targets
-        closed = controller.switch_closed
-        period = period or (dt if dt > 0 else self.period)
         rates = []
-        for angle, (channel, home, per_count, vmax, low, high, window) in zip(phi, self._motors):
-            count = counts[channel]
-            closed[channel] = window[0] <= count <= window[1]
+        for angle, (channel, home, per_count, vmax, low, high, _) in zip(self._phi, self._motors):
             rate = (home + targets[channel] * per_count - angle) / period
             rate = vmax if rate > vmax else -vmax if rate < -vmax else rate
             if (rate > 0 and angle >= high) or (rate < 0 and angle <= low):
                 rate = 0.0  # against the mechanical stop: the motor stalls
             rates.append(rate)
         velocities = list(self._qdot_of_phidot(rates))
+        grip = self._grip
         if grip is not None:
-            channel, per_count, vmax, window = grip
-            closed[channel] = window[0] <= counts[channel] <= window[1]
+            channel, per_count, vmax, _ = grip
             goal = targets[channel] * per_count
             for finger in (positions[5], positions[6]):
                 rate = (goal - finger) / period
@@ -132,8 +140,7 @@ class ServoLoop:
         world = self.world
         cid = world.client
         if self.controller.drive() != self._drive:  # commands since the last update: act now
-            self._servo(0.0, report=False, period=min(self.servo_substeps, substeps)
-                        * world.time_step)
+            self._command(min(self.servo_substeps, substeps) * world.time_step)
         done = 0
         while done < substeps:
             chunk = min(self.servo_substeps, substeps - done)
