@@ -187,16 +187,20 @@ class RhinoEnv(gym.Env):
         return self._is_success()
 
     def step(self, action):
-        text = self._action_text(action)
-        record = StepRecord()
-        for command in split_commands(text):
-            result = self.execute(command)
-            record.commands.append(command)
-            record.replies += result.reply
+        commands = split_commands(self._action_text(action))
+        record = StepRecord(commands)
+        execute, replies = self.controller.execute, bytearray()
+        result = None
+        for command in commands:
+            result = execute(command)
+            replies += result.reply
             if result.error:
                 record.errors.append(result.error)
             if result.warning:
                 record.warnings.append(result.warning)
+        if result is not None:  # the status line shows the last command, or its error
+            self._last_command, self._last_error = result.command, result.error or ""
+        record.replies = bytes(replies)
         self._record = record
         self._step_events = self.advance(self.substeps)
         success = self._is_success()
@@ -268,9 +272,9 @@ class RhinoEnv(gym.Env):
         record = self._record
         return {
             "replies": record.replies,
-            "commands": list(record.commands),
-            "protocol_errors": list(record.errors),
-            "warnings": list(record.warnings),
+            "commands": record.commands,  # a fresh record each step: no copies needed
+            "protocol_errors": record.errors,
+            "warnings": record.warnings,
             "events": [(e.time, e.kind, e.channel, e.message) for e in self._step_events],
             "faults": dict(zip(("stalled", "thermal"), fault_channels(c))),
             "status": self.status(),

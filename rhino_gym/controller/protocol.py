@@ -134,7 +134,9 @@ def split_commands(text: str) -> list[str]:
     complete unit. (A serial stream waits for the terminator instead: see
     LineAssembler.)
     """
-    return [piece for piece in re.split(r"\r\n|\r|\n", text) if piece.strip(" \t")]
+    if "\n" in text:
+        text = text.replace("\r\n", "\r").replace("\n", "\r")
+    return [piece for piece in text.split("\r") if piece and piece.strip(" \t")]
 
 
 class LineAssembler:
