@@ -14,7 +14,7 @@ start with `~` too, so a client always knows which kind of answer it reads.
 | `~STATUS` | the status line: `~STATUS text` |
 | `~STATUS field on|off` | switch a status-line field (time, errors, switches, faults, last): `~OK` |
 | `~SPEED x` | realtime mode: sim seconds per wall second (0.1 to 100): `~OK speed=x` |
-| `~WAIT ms` | let ms of sim time pass (in fast mode the only way time passes without commands): `~OK t=...` |
+| `~WAIT ms` | let ms of sim time pass: fast mode steps the sim (the only way time passes there without commands), realtime holds the reply back that long: `~OK t=...` |
 | `~TIME` | `~TIME seconds` of sim time since reset |
 
 A malformed one answers `~ERR reason`; nothing crashes.
