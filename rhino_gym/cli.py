@@ -115,8 +115,9 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--quiet", action="store_true", help="do not print the status line")
     g = sub.add_parser("grade", help="grade a submission; writes Gradescope's results.json")
     g.add_argument("project", help="grasp, home, manual, dirkin or invkin")
-    g.add_argument("submission", help="a Python file or any executable")
-    g.add_argument("--results", default="results.json")
+    g.add_argument("submission", help="a Python file or any executable, or a folder of them")
+    g.add_argument("--results", default="results.json",
+                   help="the results file (for a folder: the results folder, default results/)")
     g.add_argument("--seed", type=int, help="the hidden variation (default: from "
                    "$RHINO_GRADER_SECRET)")
     g.add_argument("--time-limit", type=float, help="wall seconds for the submission")
@@ -130,8 +131,13 @@ def main(argv: list[str] | None = None) -> int:
 
         return teach(args.env, args.seed, args.terminal)
     if args.command == "grade":
-        from rhino_gym.grading.grader import grade
+        from rhino_gym.grading.grader import grade, grade_folder
 
+        if Path(args.submission).is_dir():  # a class: one file a student
+            results = args.results if args.results != "results.json" else "results"
+            grade_folder(args.project, args.submission, results, args.seed, args.time_limit)
+            print(f"results and summary.csv written to {results}/")
+            return 0
         report = grade(args.project, args.submission, args.results, args.seed, args.time_limit)
         print(report.summary())
         print(f"results written to {args.results}")

@@ -122,3 +122,24 @@ def test_grade_command_line(tmp_path):
                            "--results", str(out), "--seed", "2"], capture_output=True, text=True)
     assert done.returncode == 0 and "GRASP: 0 / 10" in done.stdout
     assert results_of(out)["score"] == 0
+
+
+def test_grading_a_folder_writes_one_result_each_and_a_summary(tmp_path):
+    import csv
+    import shutil as sh
+
+    folder = tmp_path / "class"
+    folder.mkdir()
+    sh.copy(REPO / "projects" / "grasp" / "solution.py", folder / "alice.py")
+    sh.copy(SUBMISSIONS / "grasp_crash.py", folder / "bob.py")
+    out = tmp_path / "results"
+    done = subprocess.run([str(Path(sys.executable).parent / "rhino-gym"), "grade", "grasp",
+                           str(folder), "--results", str(out), "--seed", "3"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "[1/2] alice.py: 10 / 10" in done.stdout and "[2/2] bob.py: 0 / 10" in done.stdout
+    assert results_of(out / "alice.json")["score"] == 10
+    assert results_of(out / "bob.json")["score"] == 0
+    rows = list(csv.DictReader(open(out / "summary.csv")))
+    assert [(r["student"], float(r["score"])) for r in rows] == [("alice", 10.0), ("bob", 0.0)]
+    assert "block held" in rows[1]["failed"]

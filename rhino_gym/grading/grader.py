@@ -198,3 +198,30 @@ def _run_note(run: RunResult):
     from rhino_gym.grading.report import TestResult
 
     return TestResult("how your program ran", 0.0, 0.0, run.describe())
+
+
+def grade_folder(project_name: str, folder: str | Path, results_dir: str | Path = "results",
+                 seed: int | None = None, time_limit: float | None = None) -> list[dict]:
+    """Grade every submission in a folder (each file is one student's): results/<name>.json
+    for each, and results/summary.csv with every score, printing progress as it goes."""
+    folder, results_dir = Path(folder), Path(results_dir)
+    submissions = sorted(f for f in folder.iterdir() if f.is_file() and not f.name.startswith("."))
+    if not submissions:
+        raise SystemExit(f"no submissions in {folder}")
+    results_dir.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for index, submission in enumerate(submissions, 1):
+        report = grade(project_name, submission, results_dir / f"{submission.stem}.json", seed,
+                       time_limit)
+        rows.append({"student": submission.stem, "score": round(report.score, 2),
+                     "max_score": report.max_score,
+                     "failed": "; ".join(t.name for t in report.tests if t.status == "failed")})
+        print(f"[{index}/{len(submissions)}] {submission.name}: "
+              f"{report.score:g} / {report.max_score:g}", flush=True)
+    with open(results_dir / "summary.csv", "w", newline="") as handle:
+        import csv
+
+        writer = csv.DictWriter(handle, fieldnames=["student", "score", "max_score", "failed"])
+        writer.writeheader()
+        writer.writerows(rows)
+    return rows
