@@ -54,6 +54,8 @@ def test_hostile_submissions_get_zero_and_clear_feedback(tmp_path, name, needle)
     grade("grasp", SUBMISSIONS / name, out, seed=1, time_limit=4.0)
     data = results_of(out)
     assert data["score"] == 0
+    assert data["tests"][0]["name"] == "how your program ran"
+    assert data["tests"][0]["status"] == "failed"
     feedback = data["output"] + "\n".join(t["output"] for t in data["tests"])
     assert needle in feedback
     assert len(data["output"]) < 10_000  # the flood is not copied into results.json

@@ -197,7 +197,7 @@ def grade(project_name: str, submission: str | Path, results: str | Path = "resu
 def _run_note(run: RunResult):
     from rhino_gym.grading.report import TestResult
 
-    return TestResult("how your program ran", 0.0, 0.0, run.describe())
+    return TestResult("how your program ran", 0.0, 0.0, run.describe(), passed=run.clean)
 
 
 def grade_folder(project_name: str, folder: str | Path, results_dir: str | Path = "results",

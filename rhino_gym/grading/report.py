@@ -21,9 +21,12 @@ class TestResult:
     max_score: float
     output: str
     visibility: str = "visible"
+    passed: bool | None = None  # for a test worth no points: did it go well?
 
     @property
     def status(self) -> str:
+        if self.passed is not None:
+            return "passed" if self.passed else "failed"
         return "passed" if self.score >= self.max_score - 1e-9 else "failed"
 
     def to_dict(self) -> dict:
