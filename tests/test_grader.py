@@ -145,3 +145,13 @@ def test_grading_a_folder_writes_one_result_each_and_a_summary(tmp_path):
     rows = list(csv.DictReader(open(out / "summary.csv")))
     assert [(r["student"], float(r["score"])) for r in rows] == [("alice", 10.0), ("bob", 0.0)]
     assert "block held" in rows[1]["failed"]
+
+
+@pytest.mark.parametrize("project", ["grasp", "home", "manual"])
+def test_starter_code_scores_zero_and_says_what_is_missing(project, tmp_path):
+    out = tmp_path / "results.json"
+    grade(project, REPO / "projects" / project / "starter.py", out, seed=1, time_limit=20)
+    data = results_of(out)
+    assert data["score"] < data["max_score"]
+    if project != "manual":
+        assert data["score"] == 0 and "NotImplementedError" in data["tests"][0]["output"]

@@ -27,10 +27,14 @@ def judge(device, run, report: Report, context: dict) -> None:
                "All switches closed, every error counter drained." if success else
                f"Status at the end: {env.status()}")
     overflows = env.controller.counts.get("overflow", 0)
-    report.add("no error-counter overflow", 1.0 if overflows == 0 else 0.0, 1.0,
-               "No move overflowed the 8-bit counters." if overflows == 0 else
-               f"{overflows} moves overflowed an error counter and were refused: send long moves "
-               "in pieces and let each drain.")
+    moved = any(env.encoder_counts())
+    if not moved:
+        report.add("no error-counter overflow", 0.0, 1.0, "The arm never moved.")
+    else:
+        report.add("no error-counter overflow", 1.0 if overflows == 0 else 0.0, 1.0,
+                   "No move overflowed the 8-bit counters." if overflows == 0 else
+                   f"{overflows} moves overflowed an error counter and were refused: send long "
+                   "moves in pieces and let each drain.")
     first = device.first_success
     in_time = first is not None and first <= TIME_LIMIT_SIM
     report.add("homed in time", 1.0 if in_time else 0.0, 1.0,
