@@ -20,8 +20,8 @@ import numpy as np
 
 from rhino_gym.benchmarking import write_results
 from rhino_gym.kinematics import (
-    Status, inverse_kinematics_batch, joint_to_motor, to_roboticstoolbox, tool_configuration,
-    tool_pose,
+    Status, inverse_kinematics_batch, joint_to_motor, motor_limit_box, random_configurations,
+    to_roboticstoolbox, tool_configuration, tool_pose,
 )
 from rhino_gym.robots import load_robot
 
@@ -30,11 +30,10 @@ RESULTS = Path(__file__).parent / "results" / "ik.json"
 
 def reachable_configurations(robot, n: int, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
-    low = np.array([max(m.limits[0], -np.pi) for m in robot.motors])
-    high = np.array([min(m.limits[1], np.pi) for m in robot.motors])
+    low, high = motor_limit_box(robot)
     out = np.empty((0, 5))
     while len(out) < n:
-        q = np.angle(np.exp(1j * (rng.uniform(low, high, (2 * n, 5)) @ robot.coupling_inverse.T)))
+        q = np.angle(np.exp(1j * random_configurations(robot, rng, 2 * n)))
         w = tool_configuration(q, robot)
         phi = joint_to_motor(q, robot)
         keep = (q[:, 2] > 1e-3) & np.all((phi >= low) & (phi <= high), axis=1)

@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.envs.base import Layout, RhinoEnv
-from rhino_gym.kinematics import tool_configuration, tool_pose
+from rhino_gym.kinematics import random_configurations, tool_configuration, tool_pose
 
 SUCCESS_DISTANCE = 0.5  # cm
 MIN_HEIGHT = 3.0  # cm of the goal's tool tip above the table
@@ -37,12 +37,8 @@ class ReachEnv(RhinoEnv):
 
     def _layout(self, rng: np.random.Generator) -> Layout:
         robot = self.robot
-        home = robot.phi_home
-        low = np.array([max(m.limits[0], -np.pi) for m in robot.motors])
-        high = np.array([min(m.limits[1], np.pi) for m in robot.motors])
         while True:
-            phi = home + GOAL_SPREAD * rng.uniform(low - home, high - home)
-            q = robot.coupling_inverse @ phi
+            q = random_configurations(robot, rng, 1, GOAL_SPREAD)[0]
             pose = tool_pose(q, robot)
             if pose[2, 3] >= MIN_HEIGHT and np.hypot(*pose[:2, 3]) >= 10.0:
                 self.goal_w = tool_configuration(q, robot)

@@ -10,7 +10,7 @@ from rhino_gym.envs.base import RhinoEnv
 from rhino_gym.envs.line import EnvLine
 from rhino_gym.grading import Report
 from rhino_gym.grading.report import check_functions
-from rhino_gym.kinematics import joint_to_motor, tool_configuration
+from rhino_gym.kinematics import joint_to_motor, random_configurations, tool_configuration
 from rhino_gym.robots import load_robot
 
 TARGETS = 20
@@ -21,13 +21,9 @@ SIM_REFUSALS = 2
 
 def reachable_targets(rng: np.random.Generator, robot, n: int, min_height: float = 0.0):
     """Tool configurations of random configurations inside the motor limits, in front of the base."""
-    home = robot.phi_home
-    low = np.array([max(m.limits[0], -np.pi) for m in robot.motors])
-    high = np.array([min(m.limits[1], np.pi) for m in robot.motors])
     out = []
     while len(out) < n:
-        phi = home + 0.6 * rng.uniform(low - home, high - home)
-        q = robot.coupling_inverse @ phi
+        q = random_configurations(robot, rng, 1, spread=0.6)[0]
         w = tool_configuration(q, robot)
         radius = np.hypot(w[0], w[1])
         if w[2] >= min_height and radius >= 8.0 and q[2] > 0.05:

@@ -14,6 +14,7 @@ from rhino_gym.kinematics.coupling import (
 from rhino_gym.kinematics.envelope import envelope_section, plot_envelope
 from rhino_gym.kinematics.forward import dh_matrices, link_frames, tool_configuration, tool_pose
 from rhino_gym.kinematics.interop import to_roboticstoolbox
+from rhino_gym.kinematics.sampling import motor_limit_box, random_configurations
 from rhino_gym.kinematics.inverse import (
     Status,
     Unreachable,
@@ -27,4 +28,5 @@ __all__ = [
     "motor_to_counts", "motor_to_joint", "dh_matrices", "link_frames", "tool_configuration",
     "tool_pose", "Status", "Unreachable", "inverse_kinematics", "inverse_kinematics_batch",
     "reachable", "envelope_section", "plot_envelope", "to_roboticstoolbox",
+    "motor_limit_box", "random_configurations",
 ]

@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from rhino_gym.kinematics.forward import tool_pose
+from rhino_gym.kinematics.sampling import random_configurations
 from rhino_gym.robots import RobotSpec
 
 
@@ -15,11 +16,7 @@ def envelope_section(robot: RobotSpec, samples: int = 200_000, seed: int = 0) ->
     The section through the base axis: r is the horizontal distance from the
     base axis (negative behind it), z the height above the table.
     """
-    rng = np.random.default_rng(seed)
-    low = np.array([max(m.limits[0], -np.pi) for m in robot.motors])
-    high = np.array([min(m.limits[1], np.pi) for m in robot.motors])
-    phi = rng.uniform(low, high, (samples, len(robot.motors)))
-    q = phi @ robot.coupling_inverse.T
+    q = random_configurations(robot, np.random.default_rng(seed), samples)
     q[:, 0] = 0.0
     tips = tool_pose(q, robot)[:, :3, 3]
     return np.stack([tips[:, 0], tips[:, 2]], axis=-1)
