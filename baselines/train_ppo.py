@@ -54,23 +54,26 @@ def evaluate(model, normalizer, env_id: str, episodes: int, max_steps: int | Non
             "mean_return": float(np.mean(returns))}
 
 
-def plot_learning_curve(monitor_csv: Path, path: Path) -> Path | None:
+def plot_learning_curve(monitor_csvs: list[Path], path: Path) -> Path | None:
+    """Episode returns of every training env, merged in wall-clock order, against timesteps."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = np.genfromtxt(monitor_csv, delimiter=",", skip_header=2)
-    if rows.size == 0:
+    tables = [np.atleast_2d(np.genfromtxt(f, delimiter=",", skip_header=2)) for f in monitor_csvs]
+    tables = [t for t in tables if t.size]
+    if not tables:
         return None
-    rows = np.atleast_2d(rows)
+    rows = np.vstack(tables)
+    rows = rows[np.argsort(rows[:, 2])]  # columns: return, length, wall time
     steps, returns = np.cumsum(rows[:, 1]), rows[:, 0]
     window = max(1, len(returns) // 20)
     smooth = np.convolve(returns, np.ones(window) / window, mode="valid")
     fig, ax = plt.subplots(figsize=(6.4, 4), dpi=110)
     ax.plot(steps, returns, alpha=0.3, label="episode return")
     ax.plot(steps[window - 1:], smooth, label=f"mean of {window}")
-    ax.set_xlabel("timesteps")
+    ax.set_xlabel(f"timesteps (all {len(tables)} envs)")
     ax.set_ylabel("return")
     ax.legend()
     fig.tight_layout()
@@ -106,7 +109,7 @@ def train(env_id: str = "RhinoGym/Reach-v0", timesteps: int = 200_000, seed: int
     result = {"env": env_id, "timesteps": timesteps, "seed": seed, "wall_seconds": wall,
               "evaluation": evaluate(model, env, env_id, eval_episodes, max_steps, seed)}
     env.close()
-    curve = plot_learning_curve(out / "train.monitor.csv", out / "learning_curve.png")
+    curve = plot_learning_curve(sorted(out.glob("train*.monitor.csv")), out / "learning_curve.png")
     result["learning_curve"] = curve.name if curve else None
     print(f"{env_id}: {timesteps} timesteps in {wall:.0f} s; success rate "
           f"{result['evaluation']['success_rate']:.0%} on {eval_episodes} fresh seeds")
