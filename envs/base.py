@@ -32,7 +32,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from rhino_gym.controller import CHANNELS, MarkIII, Result, ServoTiming, split_commands
+from rhino_gym.controller import MarkIII, Result, ServoTiming, split_commands
 from rhino_gym.render import draw_status
 from rhino_gym.robots import RobotSpec, load_robot
 from rhino_gym.sim import TIME_STEP, ServoLoop, World

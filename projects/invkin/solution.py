@@ -1,7 +1,6 @@
 """INVKIN reference solution: the book's closed form, counts from it, and a program that drives there."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 

@@ -22,7 +22,7 @@ Documented choices (DESIGN.md leaves them to the project):
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Sequence
 
 from rhino_gym.controller.protocol import (

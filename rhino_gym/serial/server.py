@@ -9,13 +9,12 @@ client at a time: a second one is told the line is busy and closed.
 from __future__ import annotations
 
 import selectors
-import sys
 import threading
 import time
 from typing import Callable, TextIO
 
 from rhino_gym.serial.device import Connection, SimDevice
-from rhino_gym.serial.transports import PtyPort, TcpClient, TcpListener
+from rhino_gym.serial.transports import PtyPort, TcpListener
 
 OUTPUT_LIMIT = 16 << 20  # bytes of replies held for a client that does not read
 
