@@ -54,6 +54,8 @@ def edited(tmp_path: Path, source: Path, old: str, new: str) -> Path:
     ("  [0, 1, 1, 1, 0],", "  [0, 1, 1, 1],", "coupling.matrix"),
     ("switch_window = [-6, 6]", "switch_window = [2, 6]", "motors.F.switch_window"),
     ("limits = [-160.0, -20.0]", "limits = [-80.0, -20.0]", "motors.E.limits"),
+    ("stiffness = 0.4", "stiffness = 0", "motors.E.stiffness"),
+    ("stiffness = 0.4\n", "", "motors.E.stiffness"),
     ('channel = "A"', 'channel = "F"', "gripper.channel"),
     ("thermal_limit = 5.0", "", "servo.thermal_limit"),
 ])

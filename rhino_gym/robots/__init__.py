@@ -15,7 +15,8 @@ Schema (see docs/kinematics.md, "Other robots"):
   default 0). A mark3 robot also names the `motor` of each row; a torque or
   position robot gives `limits` (on q: deg, or cm for prismatic),
   `max_torque` (N m, or N) and `max_velocity` (deg/s, or cm/s).
-* mark3 only: `[coupling]`, `[motors.X]`, `[gripper]` (optional), `[servo]`.
+* mark3 only: `[coupling]`, `[motors.X]` (each with `stiffness`, N m per count of
+  error), `[gripper]` (optional), `[servo]`.
   Other controllers have none of those (the coupling may be given, default
   the identity).
 * `[[link]]` (optional, one per DH row): `mass` (kg), `com` (cm, DH frame i),
@@ -94,6 +95,17 @@ class Motor:
     limits: tuple[float, float]  # absolute motor angle, rad
     switch_window: tuple[int, int]  # counts from hard home
     max_torque: float  # N m
+    stiffness: float  # N m of motor torque per count of error: the servo's proportional drive
+
+    @property
+    def stiffness_per_rad(self) -> float:
+        """N m per rad of motor angle."""
+        return self.stiffness / self.rad_per_count
+
+    @property
+    def saturation_counts(self) -> float:
+        """The error at which the drive reaches the motor's torque limit."""
+        return self.max_torque / self.stiffness
 
 
 @dataclass(frozen=True)
@@ -304,7 +316,8 @@ def load_robot(name_or_path: str | Path = "rhino_xr3") -> RobotSpec:
             motors.append(Motor(channel, axis, math.radians(m.number("deg_per_count", low=1e-6)),
                                 math.radians(m.number("max_speed", low=1e-6)),
                                 (math.radians(limits[0]), math.radians(limits[1])),
-                                (int(window[0]), int(window[1])), m.number("max_torque", low=0.0)))
+                                (int(window[0]), int(window[1])), m.number("max_torque", low=0.0),
+                                m.number("stiffness", low=1e-9)))
         motors.sort(key=lambda motor: motor.axis)
         if [m.axis for m in motors] != list(range(1, n + 1)):
             raise top.error("motors", f"need exactly one motor per axis 1..{n}")
