@@ -16,6 +16,7 @@ start with `~` too, so a client always knows which kind of answer it reads.
 | `~SPEED x` | realtime mode: sim seconds per wall second (0.1 to 100): `~OK speed=x` |
 | `~WAIT ms` | let ms of sim time pass (at most 60000); the connection's next command runs after it: `~OK t=...` |
 | `~TIME` | `~TIME seconds` of sim time since reset |
+| `~FORCE fx fy fz` | push on the tool tip with this force (N, base frame) until `~FORCE 0 0 0` or a reset: `~OK force=fx,fy,fz`; `~FORCE` alone answers `~FORCE fx fy fz` |
 
 Anything wrong answers `~ERR reason` and changes nothing: a client, however
 buggy, cannot stop the server. A `CommandProfile` limits which commands a line
@@ -113,7 +114,8 @@ def _answer(device: "SimDevice", text: str) -> tuple[bytes, str]:
 
 
 SYNTAX = {"HELP": "HELP", "RESET": "RESET [seed]", "BLOCKS": "BLOCKS", "PICTURE": "PICTURE [path]",
-          "STATUS": "STATUS [field on|off]", "SPEED": "SPEED x", "WAIT": "WAIT ms", "TIME": "TIME"}
+          "STATUS": "STATUS [field on|off]", "SPEED": "SPEED x", "WAIT": "WAIT ms", "TIME": "TIME",
+          "FORCE": "FORCE [fx fy fz]"}
 
 
 def _help(device, args) -> bytes:
@@ -214,5 +216,14 @@ def _time(device, args) -> bytes:
     return _line(f"~TIME {device.rig.time:.4f}")
 
 
+def _force(device, args) -> bytes:
+    if not args:
+        return _line("~FORCE " + " ".join(f"{f:g}" for f in device.rig.tool_force))
+    if len(args) != 3:
+        raise ValueError("takes three numbers, fx fy fz in newtons (base frame), or none to ask")
+    device.rig.set_tool_force([_number(word) for word in args])
+    return _line("~OK force=" + ",".join(f"{f:g}" for f in device.rig.tool_force))
+
+
 HANDLERS = {"HELP": _help, "RESET": _reset, "BLOCKS": _blocks, "PICTURE": _picture,
-            "STATUS": _status, "SPEED": _speed, "WAIT": _wait, "TIME": _time}
+            "STATUS": _status, "SPEED": _speed, "WAIT": _wait, "TIME": _time, "FORCE": _force}

@@ -18,6 +18,7 @@ the in-process-vs-serial tests compare.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,6 +30,7 @@ from rhino_gym.sim.world import TIME_STEP, World
 from rhino_gym.status import StatusOptions, status_text
 from rhino_gym.workcells import Block, WorkcellSpec, load_workcell
 
+MAX_TOOL_FORCE = 200.0  # N: more than any motor can hold at any reach
 RECORD_LIMIT = 200_000  # journal entries and history rows kept (about an hour at 60 Hz)
 
 
@@ -116,6 +118,7 @@ class Rig:
         self.world.rebuild()
         self.world.place_blocks(layout.blocks)
         self.world.set_arm(layout.q, layout.finger)
+        self.servo.tool_force = (0.0, 0.0, 0.0)
         self.controller.reset_all()
         self.controller.time = 0.0
         self.controller.clear_events()
@@ -159,6 +162,25 @@ class Rig:
             self._keep(self.record.journal,
                        JournalEntry(self.controller.time, command, result.reply, result.error))
         return result
+
+    @property
+    def tool_force(self) -> tuple[float, float, float]:
+        """The outside force at the tool tip (N, base frame), applied every physics substep."""
+        return self.servo.tool_force
+
+    def set_tool_force(self, force) -> None:
+        """Push on the tool tip with `force` (N, base frame) from now on; (0, 0, 0) stops.
+
+        The servo yields to it as its stiffness says (rhino_gym.sim.servo); a
+        reset removes it.
+        """
+        values = tuple(float(f) for f in force)
+        if len(values) != 3 or not all(math.isfinite(f) for f in values):
+            raise ValueError(f"a tool force is three finite numbers (N), got {force!r}")
+        if math.hypot(*values) > MAX_TOOL_FORCE:
+            raise ValueError(f"a tool force of {math.hypot(*values):.1f} N is more than the "
+                             f"{MAX_TOOL_FORCE:g} N this sim applies")
+        self.servo.tool_force = values
 
     def periods_due(self, seconds: float) -> int:
         """How many whole servo periods `advance(seconds)` would run now."""

@@ -12,6 +12,18 @@ and q3 together). PyBullet's velocity motors hold those speeds through the
 substeps within each motor's torque; a joint pushed harder than that moves its
 encoder and the next servo period drives it back.
 
+The servo is a proportional one (chapter 6.5): a load beyond gravity, an
+outside force on a link (`pushes`, or the tool-tip force a task or `~FORCE`
+sets), deflects each motor until its drive, stiffness x error, balances the
+load's torque on that motor: the motor is driven to target + tau / stiffness
+instead of its target, so its encoder moves and its error counter holds the
+deflection, as a real P servo's would. The load torque is J^T F through
+PyBullet's own Jacobian of the point pushed, taken to motor space with
+C^-T; the deflection stops growing at the motor's torque limit, where the
+push simply overpowers the motor as before. Contacts with blocks or the
+table are not loads in this sense: against them the motors are stiff up to
+their torque, as before.
+
 Python runs once per servo period, not every substep: that is what lets the
 env run within 30% of bare stepSimulation (benchmarks/throughput.py). The
 period comes from the robot data file's `servo.rate`, the same for an env, the
@@ -19,6 +31,7 @@ serial line and the grader (rhino_gym.sim.rig).
 """
 from __future__ import annotations
 
+import numpy as np
 import pybullet as p
 
 from rhino_gym.controller import CHANNELS, MarkIII
@@ -52,6 +65,11 @@ class ServoLoop:
         self._positions: list[float] = []  # joints as last sensed (nothing moves in between)
         self._phi: tuple[float, ...] = ()
         self.pushes: list[tuple[str, tuple[float, float, float]]] = []
+        self.tool_force = (0.0, 0.0, 0.0)  # N, world frame, at the tool tip: every substep
+        self.deflection = [0.0] * 8  # counts the loads deflect each motor, by channel
+        self._motor_index = [(k, CHANNELS.index(m.channel), 1.0 / m.stiffness, m.saturation_counts)
+                             for k, m in enumerate(robot.motors)]
+        self._to_motor_torque = np.linalg.inv(robot.coupling).T  # tau_phi = C^-T tau_q
         self.sync()
 
     def sync(self) -> None:
@@ -79,13 +97,47 @@ class ServoLoop:
         for channel, low, high in self._windows:
             closed[channel] = low <= counts[channel] <= high
 
+    def loads(self) -> list[tuple[str, tuple[float, float, float]]]:
+        """Every outside force on the arm now: the pushes and the tool-tip force."""
+        if any(self.tool_force):
+            return [*self.pushes, ("tool_tip", self.tool_force)]
+        return self.pushes
+
+    def _load_deflection(self) -> list[float]:
+        """Counts each motor yields to the loads: tau_phi / stiffness, within the torque limit."""
+        loads = self.loads()
+        if not loads:
+            return [0.0] * 8
+        world, cid = self.world, self.world.client
+        n = len(world.arm_joints)
+        torque = np.zeros(n)
+        zeros = [0.0] * len(self._positions)
+        for link, force in loads:
+            index = world.links[link]
+            state = p.getLinkState(world.arm, index, physicsClientId=cid)
+            # the link frame's origin (where World.push applies the force), seen from the com
+            origin, _ = p.invertTransform(state[2], state[3])
+            linear, _ = p.calculateJacobian(world.arm, index, list(origin), list(self._positions),
+                                            zeros, zeros, physicsClientId=cid)
+            torque += np.asarray(linear)[:, :n].T @ np.asarray(force, dtype=float)  # N m
+        motor_torque = self._to_motor_torque @ torque
+        deflection = [0.0] * 8
+        thermal = self.controller.thermal()
+        for k, channel, compliance, limit in self._motor_index:
+            if not thermal[channel]:  # a motor that is off drives nothing, and yields nothing
+                deflection[channel] = max(-limit, min(limit, motor_torque[k] * compliance))
+        return deflection
+
     def _command(self, period: float) -> None:
-        """Speeds that land each motor on its target count (encoder + drive error) one
-        period from now, from the joints as last sensed."""
+        """Speeds that land each motor on its target count (encoder + drive error, moved by
+        the loads' deflection) one period from now, from the joints as last sensed."""
         drive = self.controller.drive()
         self._drive = drive
         targets = [count + error for count, error in zip(self.counts, drive)]
         self.targets = targets
+        if self.pushes or any(self.tool_force) or any(self.deflection):
+            self.deflection = self._load_deflection()
+            targets = [target + bend for target, bend in zip(targets, self.deflection)]
         velocities = self._command_kernel(self._phi, targets, self._positions, 1.0 / period)
         if velocities != self._velocities:
             p.setJointMotorControlArray(self.world.arm, self.joints, p.VELOCITY_CONTROL,
@@ -102,8 +154,9 @@ class ServoLoop:
         done = 0
         while done < substeps:
             chunk = min(self.servo_substeps, substeps - done)
+            loads = self.loads()
             for _ in range(chunk):
-                for link, force in self.pushes:
+                for link, force in loads:
                     world.push(link, force)
                 p.stepSimulation(physicsClientId=cid)
             done += chunk
