@@ -29,6 +29,8 @@ bench: $(STAMP)
 	$(PY) benchmarks/ik.py
 	$(PY) benchmarks/dynamics.py
 	$(PY) benchmarks/controllers.py
+	$(PY) benchmarks/jacobian.py
+	$(PY) benchmarks/chapter6.py --picture docs/rate_tracking.png
 
 baseline: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[rl]'

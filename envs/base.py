@@ -10,6 +10,9 @@ separated by CR (LF and CRLF work too), run in order at the start of the step;
 the empty string just waits. `action_mode="counts"` takes a Box of six numbers
 in [-1, 1] for channels F, E, D, C, B, A (for learning agents): a = 1 moves a
 motor as far as it travels in one control period at full speed.
+`action_mode="tool"` takes a Box of six numbers in [-1, 1]: the tool tip's
+velocity, the tool's pitch and roll rates and the gripper, made into counts by
+resolved-motion rate control (rhino_gym.envs.tool_action).
 
 Observation: `obs_mode="controller"` gives only what a program on the serial
 line sees, the reply bytes of this step's commands as a string;
@@ -39,6 +42,7 @@ from gymnasium import spaces
 
 from rhino_gym.controller import split_commands
 from rhino_gym.envs.task import Task
+from rhino_gym.envs.tool_action import ToolAction
 from rhino_gym.render import draw_status
 from rhino_gym.robots import RobotSpec
 from rhino_gym.sim import Layout, Rig
@@ -49,6 +53,7 @@ COMMAND_CHARSET = "".join(chr(c) for c in range(32, 127)) + "\r\n"
 REPLY_CHARSET = "".join(chr(c) for c in range(32, 128))
 COUNTS_CHANNELS = "FEDCBA"
 MAX_COMMAND_LENGTH = 512
+ACTION_MODES = ("text", "counts", "tool")
 
 __all__ = ["RhinoEnv", "Layout", "StepRecord", "COUNTS_CHANNELS", "MAX_COMMAND_LENGTH"]
 
@@ -79,8 +84,9 @@ class RhinoEnv(gym.Env):
                  **task_options: Any) -> None:
         if obs_mode not in ("controller", "state"):
             raise ValueError(f"obs_mode must be 'controller' or 'state', got {obs_mode!r}")
-        if action_mode not in ("text", "counts"):
-            raise ValueError(f"action_mode must be 'text' or 'counts', got {action_mode!r}")
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode must be one of {', '.join(map(repr, ACTION_MODES))}, "
+                             f"got {action_mode!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, "
                              f"got {render_mode!r}")
@@ -97,13 +103,17 @@ class RhinoEnv(gym.Env):
         self.control_period = control_period
         self.task = self.task_class(self.rig, **task_options)
         self.robot, self.workcell = self.rig.robot, self.rig.workcell
-        self.action_space = (spaces.Text(MAX_COMMAND_LENGTH, min_length=0, charset=COMMAND_CHARSET)
-                             if action_mode == "text" else
-                             spaces.Box(-1.0, 1.0, (len(COUNTS_CHANNELS),), np.float32))
+        self._counts_per_step = self._full_speed_counts(control_period)
+        self._tool = ToolAction(self.robot, control_period,
+                                self._counts_per_step[COUNTS_CHANNELS.index("A")])
+        self.action_space = {
+            "text": spaces.Text(MAX_COMMAND_LENGTH, min_length=0, charset=COMMAND_CHARSET),
+            "counts": spaces.Box(-1.0, 1.0, (len(COUNTS_CHANNELS),), np.float32),
+            "tool": self._tool.space,
+        }[action_mode]
         self.observation_space = (spaces.Text(MAX_COMMAND_LENGTH, min_length=0, charset=REPLY_CHARSET)
                                   if obs_mode == "controller" else self._state_space())
         self._record = StepRecord()
-        self._counts_per_step = self._full_speed_counts(control_period)
         self._step_events: list = []
 
     def _full_speed_counts(self, period: float) -> np.ndarray:
@@ -126,6 +136,7 @@ class RhinoEnv(gym.Env):
         self._open_rig()
         super().reset(seed=seed)
         self.rig.reset(self.task.layout(self.np_random))
+        self._tool.reset()
         self._record = StepRecord()
         self._step_events = []
         self.task.on_reset()
@@ -164,6 +175,8 @@ class RhinoEnv(gym.Env):
         return self._observation(), reward, bool(success or failure), False, info
 
     def _action_text(self, action) -> str:
+        if self.action_mode == "tool":
+            return self._tool.commands(action, self.rig.home_offsets())
         if self.action_mode == "counts":
             values = np.asarray(action, dtype=float)
             if values.shape != (len(COUNTS_CHANNELS),):

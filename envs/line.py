@@ -33,6 +33,10 @@ class EnvLine:
                 return
             self.send("")
 
+    def time(self) -> float:
+        """Sim seconds since the env's reset."""
+        return float(self.env.unwrapped.rig.time)
+
 
 class RigLine:
     """Each send runs its commands on a Rig, then one `period` of sim time passes."""
@@ -48,3 +52,7 @@ class RigLine:
 
     def wait(self, seconds: float) -> None:
         self.rig.advance(seconds)
+
+    def time(self) -> float:
+        """Sim seconds since the Rig's reset."""
+        return self.rig.time

@@ -73,6 +73,7 @@ class RhinoClient:
         self.baud = baud  # the line's rate: how long a long reply (a picture) takes to arrive
         self._fresh = True  # nothing read yet: the first bytes may be the server's refusal
         self._held = b""  # bytes read ahead while looking for that refusal
+        self._opened = time.monotonic()
 
     def __enter__(self) -> "RhinoClient":
         return self
@@ -162,9 +163,19 @@ class RhinoClient:
         """Let time pass: ~WAIT on the simulator (fast mode has no clock but the line's),
         a plain sleep on a real controller."""
         if self.simulator:
-            self.env_command(f"~WAIT {seconds * 1000:.0f}")
+            self.env_command(f"~WAIT {max(0.0, seconds) * 1000:.3f}")
         else:
             time.sleep(seconds)
+
+    def time(self) -> float:
+        """Sim seconds since reset (`~TIME`): the simulator's clock, which fast mode runs only
+        as bytes and `~WAIT`s pass; on a real controller, the wall clock since connecting."""
+        if not self.simulator:
+            return time.monotonic() - self._opened
+        reply = self.env_command("~TIME")
+        if not reply.startswith("~TIME "):
+            raise ControllerTimeout(f"~TIME answered {reply!r}")
+        return float(reply.split()[1])
 
     # -- the commands ------------------------------------------------------------------------
     def move(self, channel: str, counts: int) -> None:

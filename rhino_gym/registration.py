@@ -14,6 +14,8 @@ ENVS = {
     "RhinoGym/Home-v0": ("rhino_gym.envs.home:HomeEnv", 1200),
     "RhinoGym/Manual-v0": ("rhino_gym.envs.manual:ManualEnv", 2400),
     "RhinoGym/Reach-v0": ("rhino_gym.envs.reach:ReachEnv", 400),
+    "RhinoGym/Rate-v0": ("rhino_gym.envs.rate:RateEnv", 300),
+    "RhinoGym/Stiff-v0": ("rhino_gym.envs.stiff:StiffEnv", 100),
     "RhinoGym/Torque-v0": ("rhino_gym.envs.torque:TorqueEnv", 600),
 }
 

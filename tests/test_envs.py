@@ -24,7 +24,7 @@ ENV_IDS = sorted(e for e in ENVS if _drives_a_mark3(e))  # Torque-v0 has tests o
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
 @pytest.mark.parametrize("obs_mode,action_mode", [("controller", "text"), ("state", "text"),
-                                                  ("state", "counts")])
+                                                  ("state", "counts"), ("state", "tool")])
 def test_gymnasium_env_checker_passes_with_render_check(make_env, env_id, obs_mode, action_mode):
     env = make_env(env_id, obs_mode=obs_mode, action_mode=action_mode, render_mode="rgb_array")
     with warnings.catch_warnings():
@@ -33,10 +33,11 @@ def test_gymnasium_env_checker_passes_with_render_check(make_env, env_id, obs_mo
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
-def test_sb3_env_checker_passes_on_state_mode(make_env, env_id):
+@pytest.mark.parametrize("action_mode", ["counts", "tool"])
+def test_sb3_env_checker_passes_on_state_mode(make_env, env_id, action_mode):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-    env = make_env(env_id, obs_mode="state", action_mode="counts")
+    env = make_env(env_id, obs_mode="state", action_mode=action_mode)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         sb3_check_env(env.unwrapped, warn=True)

@@ -20,6 +20,13 @@ class Line(Protocol):
     def wait(self, seconds: float) -> None: ...
 
 
+class TimedLine(Line, Protocol):
+    """A line that also tells the sim time, for programs that keep a schedule (RATE's rate
+    controller): over the serial line `~TIME`, in-process the Rig's clock."""
+
+    def time(self) -> float: ...
+
+
 def drive_counts(line: Line, moves: dict[str, int], chunk: int = 40,
                  timeout: float = 60.0) -> bool:
     """Move each channel by its count, in chunks the error counter can hold, all at once.

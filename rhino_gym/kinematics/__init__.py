@@ -1,4 +1,5 @@
-"""Kinematics of the Rhino XR-3: coupling, DH forward kinematics, closed-form inverse.
+"""Kinematics of the Rhino XR-3: coupling, DH forward kinematics, closed-form inverse,
+Jacobians, singularities, rate control and stiffness.
 
 Units: cm and radians; counts at the controller. All functions take batches
 over leading axes.
@@ -27,6 +28,36 @@ from rhino_gym.kinematics.speed import (
     position_jacobian,
     tool_speeds,
 )
+from rhino_gym.kinematics.differential import (
+    SINGULARITY_KINDS,
+    characteristic_length,
+    manipulability,
+    manipulator_jacobian,
+    singularities,
+    singularity_kinds,
+    smallest_singular_value,
+    task_jacobian,
+    tool_jacobian,
+)
+from rhino_gym.kinematics.rate import (
+    DAMPING_THRESHOLD,
+    MAX_DAMPING,
+    RateController,
+    counts_per_period,
+    damped_least_squares,
+    joint_rates,
+    limit_motor_speed,
+    motor_rates,
+)
+from rhino_gym.kinematics.stiffness import (
+    compliance_ellipsoid,
+    deflection,
+    deflection_counts,
+    joint_stiffness,
+    motor_stiffness,
+    plot_compliance_ellipsoids,
+    tool_compliance,
+)
 from rhino_gym.kinematics.inverse import (
     Status,
     Unreachable,
@@ -42,4 +73,10 @@ __all__ = [
     "reachable", "envelope_section", "plot_envelope", "to_roboticstoolbox",
     "motor_limit_box", "random_configurations", "BOOK_REACH", "maximise_over_motor_box",
     "reach_figures", "max_tool_speed", "motor_jacobian", "position_jacobian", "tool_speeds",
+    "SINGULARITY_KINDS", "characteristic_length", "manipulability", "manipulator_jacobian",
+    "singularities", "singularity_kinds", "smallest_singular_value", "task_jacobian",
+    "tool_jacobian", "DAMPING_THRESHOLD", "MAX_DAMPING", "RateController", "counts_per_period",
+    "damped_least_squares", "joint_rates", "limit_motor_speed", "motor_rates",
+    "compliance_ellipsoid", "deflection", "deflection_counts", "joint_stiffness",
+    "motor_stiffness", "plot_compliance_ellipsoids", "tool_compliance",
 ]

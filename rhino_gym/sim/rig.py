@@ -55,10 +55,12 @@ class JournalEntry:
 
 @dataclass
 class Record:
-    """What happened since reset, for graders: commands and encoder counts per servo period."""
+    """What happened since reset, for graders: commands, and the encoder counts and the true
+    tool-tip position (ground truth, from the physics) of every servo period."""
 
     journal: list[JournalEntry] = field(default_factory=list)
     history: list[tuple[float, tuple[int, ...]]] = field(default_factory=list)
+    tips: list[tuple[float, float, float, float]] = field(default_factory=list)  # t, x, y, z (cm)
     dropped: int = 0  # entries past RECORD_LIMIT, not kept
 
 
@@ -129,7 +131,7 @@ class Rig:
         self.last_command = self.last_error = ""
         self.record = Record()
         if self.recording:
-            self.record.history.append((0.0, tuple(self.encoder_counts())))
+            self._remember_period()
 
     def encoder_counts(self) -> list[int]:
         """Encoder counts since reset, by channel A..H: all a real controller knows of the arm."""
@@ -203,11 +205,15 @@ class Rig:
             for _ in range(periods):
                 self.servo.run(self.substeps)
                 if self.recording:
-                    self._keep(self.record.history, (self.controller.time,
-                                                     tuple(self.encoder_counts())))
+                    self._remember_period()
                 if each_period is not None:
                     each_period()
         return self.new_events()
+
+    def _remember_period(self) -> None:
+        time = self.controller.time
+        self._keep(self.record.history, (time, tuple(self.encoder_counts())))
+        self._keep(self.record.tips, (time, *map(float, self.world.tool_pose()[:3, 3])))
 
     def _keep(self, log: list, item) -> None:
         if len(log) < RECORD_LIMIT:

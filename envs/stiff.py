@@ -1,0 +1,146 @@
+"""Stiff (chapter 6): a force pushes on the tool tip; hold the tip where it was.
+
+## Description
+The arm rests in a pose drawn from the seed. From `onset` s after the reset
+a force of `force` newtons pushes on the tool tip in a hidden direction, and
+the servo yields to it as its stiffness says: each motor is deflected by its
+load torque over its stiffness (N m per count, the robot data file), so the
+tip moves by J K^-1 J^T F (docs/differential.md). The encoders see the
+deflection; the task is to compensate it, bringing the tip back to its rest
+position while the force stays on. The force's size is in the task features
+and `info["force_newtons"]`; its direction stays hidden.
+
+## Action Space
+As every RhinoEnv: `Text(512)` of controller commands, `action_mode="counts"`
+a `Box(-1, 1, (6,))` for channels F, E, D, C, B, A, or `action_mode="tool"`
+a tool-tip velocity (docs/envs.md).
+
+## Observation Space
+`obs_mode="state"`: the RhinoEnv Dict, whose `task` entry is `Box(-200, 200,
+(5,))`: the force's size (N), whether it is on (0/1), and the tool tip's
+offset from its rest position (cm; a real arm would need a probe for this:
+the encoders alone show it too, as counts).
+
+## Rewards
+`reward_type="dense"` (default): minus the tip's distance from rest in mm
+each step once the force is on, +10 on success. `"sparse"`: 0 on success,
+-1 otherwise.
+
+## Starting State
+The arm at rest in a comfortable pose (clear of singularities and limits).
+
+## Episode End
+Terminated on success: the force on for at least 1 s and the tip within
+0.1 cm of its rest position for 0.5 s. Truncated after 100 steps (5 s).
+
+## Arguments
+`force` (N, default 10), `onset` (s, default 0.5), `reward_type`; and
+RhinoEnv's arguments.
+
+## Version History
+* v0: initial release.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from rhino_gym.envs.base import RhinoEnv
+from rhino_gym.envs.task import Task
+from rhino_gym.kinematics import random_configurations, tool_pose
+from rhino_gym.sim import Layout, Rig
+
+HOLD_TOLERANCE = 0.1  # cm from rest
+HOLD_TIME = 0.5  # s the tip must stay there
+MIN_FORCE_TIME = 1.0  # s of force before success counts
+POSE_SPREAD = 0.45  # of each motor's range about home
+MIN_SIN_ELBOW = 0.3
+MIN_RADIUS = 12.0  # cm of the tip from the base axis
+
+
+def comfortable_pose(rng: np.random.Generator, robot) -> np.ndarray:
+    """A pose well inside the limits, the elbow bent, the tip off the base axis, above the table."""
+    while True:
+        q = random_configurations(robot, rng, 1, POSE_SPREAD)[0]
+        tip = tool_pose(q, robot)[:3, 3]
+        if abs(np.sin(q[2])) >= MIN_SIN_ELBOW and np.hypot(tip[0], tip[1]) >= MIN_RADIUS and tip[2] >= 4.0:
+            return q
+
+
+class StiffTask(Task):
+    """Compensate the deflection a hidden tool-tip force causes."""
+
+    def __init__(self, rig: Rig, force: float = 10.0, onset: float = 0.5,
+                 reward_type: str = "dense") -> None:
+        if not (np.isfinite(force) and 0.0 < force <= 50.0):
+            raise ValueError(f"force must be between 0 and 50 N, got {force}")
+        if not (np.isfinite(onset) and 0.0 <= onset <= 10.0):
+            raise ValueError(f"onset must be between 0 and 10 s, got {onset}")
+        if reward_type not in ("dense", "sparse"):
+            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
+        super().__init__(rig)
+        self.magnitude, self.onset, self.reward_type = float(force), float(onset), reward_type
+        self.force = np.zeros(3)
+        self.rest = np.zeros(3)
+        self._held_since: float | None = None
+
+    def layout(self, rng: np.random.Generator) -> Layout:
+        q = comfortable_pose(rng, self.rig.robot)
+        direction = rng.normal(size=3)
+        self.force = self.magnitude * direction / np.linalg.norm(direction)
+        return Layout(q)
+
+    def on_reset(self) -> None:
+        self.rest = self.tip().copy()
+        self._held_since = None
+        self._apply()
+
+    def tip(self) -> np.ndarray:
+        return self.rig.world.tool_pose()[:3, 3]
+
+    @property
+    def force_on(self) -> bool:
+        return self.rig.time >= self.onset - 1e-9
+
+    def _apply(self) -> None:
+        wanted = tuple(self.force) if self.force_on else (0.0, 0.0, 0.0)
+        if self.rig.tool_force != wanted:
+            self.rig.set_tool_force(wanted)
+
+    def offset(self) -> np.ndarray:
+        return self.tip() - self.rest
+
+    def observe(self, events) -> None:
+        self._apply()
+        near = self.force_on and np.linalg.norm(self.offset()) <= HOLD_TOLERANCE
+        if not near:
+            self._held_since = None
+        elif self._held_since is None:
+            self._held_since = self.rig.time
+
+    def feature_space(self) -> spaces.Box:
+        return spaces.Box(-200.0, 200.0, (5,), np.float32)
+
+    def features(self) -> np.ndarray:
+        return np.array([self.magnitude, float(self.force_on), *self.offset()], np.float32)
+
+    def is_success(self) -> bool:
+        time = self.rig.time
+        return (self._held_since is not None and time - self.onset >= MIN_FORCE_TIME - 1e-9
+                and time - self._held_since >= HOLD_TIME - 1e-9)
+
+    def reward(self, success: bool) -> float:
+        if self.reward_type == "sparse":
+            return 0.0 if success else -1.0
+        miss = float(np.linalg.norm(self.offset())) * 10.0 if self.force_on else 0.0
+        return -miss + (10.0 if success else 0.0)
+
+    def info(self) -> dict[str, Any]:
+        return {"force_newtons": self.magnitude, "force_on": self.force_on,
+                "offset": self.offset().copy()}
+
+
+class StiffEnv(RhinoEnv):
+    task_class = StiffTask

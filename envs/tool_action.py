@@ -1,0 +1,66 @@
+"""`action_mode="tool"`: an action is a tool-tip velocity, made into counts by rate control.
+
+The action is a Box(-1, 1, (6,)): the tip's velocity vx, vy, vz (base
+coordinates, 1 = TOOL_SPEED cm/s), the tool's pitch rate and roll rate (1 =
+APPROACH_RATE rad/s: the tool's angle in the arm's vertical plane and its spin
+about the approach) and the gripper (1 = as far as channel A travels in one
+control period, closing). Each step the joint angles come from the encoders
+(what the controller knows), resolved-motion rate control
+(rhino_gym.kinematics.RateController: damped least squares near
+singularities, every motor within its speed) gives each motor's counts for
+the control period, fractions carried to the next step, and they are sent as
+relative moves, as a program on the serial line would. This is panda-gym's
+`ee` control for the Rhino.
+"""
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+
+from rhino_gym.kinematics import RateController, counts_to_joint
+from rhino_gym.robots import RobotSpec
+
+TOOL_SPEED = 10.0  # cm/s of the tip at action 1
+APPROACH_RATE = 0.5  # rad/s of pitch or roll at action 1
+TOOL_AXES = ("vx", "vy", "vz", "pitch", "roll", "gripper")
+
+
+class ToolAction:
+    """Turns tool-velocity actions into controller commands for one env."""
+
+    def __init__(self, robot: RobotSpec, control_period: float, gripper_counts: float) -> None:
+        self.robot = robot
+        self.controller = RateController(robot, period=control_period)
+        self.gripper_counts = gripper_counts
+        self.gripper_channel = robot.gripper.channel if robot.gripper else None
+        self._gripper_carry = 0.0
+        self.space = spaces.Box(-1.0, 1.0, (len(TOOL_AXES),), np.float32)
+
+    def reset(self) -> None:
+        self.controller.reset()
+        self._gripper_carry = 0.0
+
+    def commands(self, action, counts_from_home: list[int]) -> str:
+        """The moves for one control period (CR-separated), from the arm's encoder counts."""
+        values = np.asarray(action, dtype=float)
+        if values.shape != (len(TOOL_AXES),):
+            raise ValueError(f"a tool action is {len(TOOL_AXES)} numbers ({', '.join(TOOL_AXES)}), "
+                             f"got shape {values.shape}")
+        finite = np.isfinite(values)
+        if not finite.all():
+            bad = int(np.flatnonzero(~finite)[0])
+            raise ValueError(f"tool action {TOOL_AXES[bad]} is {values[bad]}: each of "
+                             f"{', '.join(TOOL_AXES)} must be a finite number in [-1, 1]")
+        values = np.clip(values, -1.0, 1.0)
+        channels = [m.channel for m in self.robot.motors]
+        q = counts_to_joint(np.array([counts_from_home["ABCDEFGH".index(c)] for c in channels]),
+                            self.robot)
+        counts = self.controller.step(q, values[:3] * TOOL_SPEED, values[3:5] * APPROACH_RATE)
+        moves = [f"{c}{int(n):+d}" for c, n in zip(channels, counts) if n]
+        if self.gripper_channel is not None:
+            exact = values[5] * self.gripper_counts + self._gripper_carry
+            grip = int(np.round(exact))
+            self._gripper_carry = exact - grip
+            if grip:
+                moves.append(f"{self.gripper_channel}{grip:+d}")
+        return "\r".join(moves)
