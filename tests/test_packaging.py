@@ -44,3 +44,21 @@ def test_non_editable_install_makes_home_from_another_folder(tmp_path):
                          cwd=elsewhere, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().endswith("ok")
+
+
+def test_every_package_folder_is_in_the_wheel():
+    """A package left out of setup.cfg's list works in an editable install and vanishes from
+    the wheel: every folder with an __init__.py must be named there."""
+    import configparser
+
+    config = configparser.ConfigParser()
+    config.read(REPO / "setup.cfg")
+    listed = set(config["options"]["packages"].split())
+    roots = {"rhino_gym": REPO / "rhino_gym", "rhino_gym.envs": REPO / "envs",
+             "rhino_gym.projects": REPO / "projects", "rhino_gym.urdf": REPO / "urdf"}
+    found = set()
+    for package, folder in roots.items():
+        for init in folder.rglob("__init__.py"):
+            parts = init.parent.relative_to(folder).parts
+            found.add(".".join([package, *parts]))
+    assert sorted(found - listed) == []
