@@ -48,7 +48,7 @@ def test_rate_without_damping_or_speed_scaling_loses_the_singularity_marks(tmp_p
     assert tests[rate_checker.TRACK].score == tests[rate_checker.TRACK].max_score  # fine elsewhere
     assert tests[rate_checker.WITHIN].score == 0
     assert "past the motors' speed" in tests[rate_checker.WITHIN].output
-    assert tests[rate_checker.ON_LINE].score == 0 and "strayed" in tests[rate_checker.ON_LINE].output
+    assert tests[rate_checker.ON_LINE].score == 0 and tests[rate_checker.THROUGH].score == 0
 
 
 def test_a_rate_program_that_does_nothing_scores_nothing():
@@ -135,3 +135,33 @@ def test_moves_written_any_valid_way_count_against_the_motors_speed():
     assert worst is not None and worst[0] == "F" and worst[1] > worst[2]
     refused = [JournalEntry(k * 0.05, "F30", b"", "refused") for k in range(10)]
     assert rate_checker.commanded_excess(refused, 0.0, 1.0, robot) is None  # never ran
+
+
+@pytest.mark.parametrize("tail,lost", [
+    ("rate_skips_the_chord.tail.py", "never got past the chord's point nearest the base axis"),
+    ("rate_swings_the_base.tail.py", "left it by more than"),
+])
+def test_going_round_the_singularity_earns_nothing_for_it(tmp_path, tail, lost):
+    """A reviewer's attacks: parking before the chord, or swinging the base round the
+    singularity onto the chord's end, once scored 9/10."""
+    program = module_of(with_tail(tmp_path, "rate", tail), tail.split(".")[0])
+    report = grade_rate_in_process(program, 1)
+    tests = {t.name: t for t in report.tests}
+    assert report.score <= 7
+    assert tests[rate_checker.THROUGH].score == 0
+    assert lost in "\n".join(t.output for t in report.tests)
+
+
+def test_a_speed_that_wobbles_at_the_window_period_is_seen(tmp_path):
+    program = module_of(with_tail(tmp_path, "rate", "rate_wobbles.tail.py"), "rate_wobbles")
+    report = grade_rate_in_process(program, 2)
+    speed = next(t for t in report.tests if t.name == rate_checker.SPEED)
+    assert speed.score <= speed.max_score / 2
+    assert "over any 0.3 s" in speed.output
+
+
+def test_an_infinite_count_does_not_widen_its_own_tolerance(tmp_path):
+    module = load_submission(with_tail(tmp_path, "stiff", "stiff_infinite_counts.tail.py"))
+    report = stiff_checker.check(module, 3)
+    counts = next(t for t in report.tests if t.name == stiff_checker.COUNTS)
+    assert counts.score == 0 and report.score == 9

@@ -28,6 +28,9 @@ POINTS = dict(RUBRIC)
 SPEED_CM_S = 5.0
 TRACK_FULL, TRACK_HALF = 0.2, 0.5  # cm from the path
 WINDOW = 0.5  # s over which the tip's speed is averaged (ten 50 ms updates of a typical program)
+SHORT_WINDOW = 0.3  # s, sliding every servo period: a speed that wobbles at WINDOW's period shows
+SHORT_FULL, SHORT_HALF = 0.20, 0.35  # fraction off the asked speed over SHORT_WINDOW
+NEAR_CHORD = 2.0  # cm: getting through counts only for a tip that stayed this near the chord
 SPEED_FULL, SPEED_HALF = 0.10, 0.25  # fraction off the commanded speed
 ON_LINE_LIMIT = 1.0  # cm from the singular chord
 COMMAND_SLACK = 2  # counts a window's commands may ask beyond 120% of what the motor travels
@@ -94,8 +97,10 @@ def phases(tips: np.ndarray, paths) -> list[tuple[int, int, ProgressTracker]]:
     return out
 
 
-def window_speeds(tips: np.ndarray, path, first: int, last: int) -> np.ndarray:
-    """The tip's speed along the path averaged over WINDOW s, over the middle 80% of it."""
+def window_speeds(tips: np.ndarray, path, first: int, last: int, window: float = WINDOW,
+                  stride: float | None = None) -> np.ndarray:
+    """The tip's speed along the path averaged over `window` s, windows starting every
+    `stride` s (default: end to end), over the middle 80% of the path."""
     s = np.array([float(path.closest(t)[0]) for t in tips[first:last, 1:]])
     if path.kind == "circle":
         s = np.unwrap(s / path.radius) * path.radius
@@ -104,8 +109,13 @@ def window_speeds(tips: np.ndarray, path, first: int, last: int) -> np.ndarray:
     t, s = t[middle], s[middle]
     if len(t) < 2:
         return np.array([])
-    edges = np.arange(t[0], t[-1] - WINDOW + 1e-9, WINDOW)
-    return np.array([(np.interp(e + WINDOW, t, s) - np.interp(e, t, s)) / WINDOW for e in edges])
+    edges = np.arange(t[0], t[-1] - window + 1e-9, stride or window)
+    return (np.interp(edges + window, t, s) - np.interp(edges, t, s)) / window
+
+
+def speed_grade(speeds: np.ndarray, full: float, half: float) -> float:
+    off = float(np.abs(speeds / SPEED_CM_S - 1).max())
+    return 1.0 if off <= full else 0.5 if off <= half else 0.0
 
 
 def commanded_excess(journal, t0: float, t1: float, robot) -> tuple[str, int, int] | None:
@@ -117,14 +127,24 @@ def commanded_excess(journal, t0: float, t1: float, robot) -> tuple[str, int, in
         can = int(motor.max_speed * WINDOW * 1.2 / motor.rad_per_count) + COMMAND_SLACK
         moves = [(time, command.counts) for time, command in parsed
                  if isinstance(command, Move) and command.channel == motor.channel]
-        times = np.array([m[0] for m in moves])
-        sizes = np.array([m[1] for m in moves])
-        for k in range(len(moves)):
-            inside = (times >= times[k]) & (times < times[k] + WINDOW - 1e-3)
-            asked = int(abs(sizes[inside].sum()))
-            if asked > can and (worst is None or asked - can > worst[1] - worst[2]):
-                worst = (motor.channel, asked, can)
+        if not moves:
+            continue
+        times = np.array([m[0] for m in moves])  # in time order, as the journal is
+        total = np.concatenate([[0], np.cumsum([m[1] for m in moves])])
+        ends = np.searchsorted(times, times + WINDOW - 1e-3, side="left")
+        asked = np.abs(total[ends] - total[:-1])  # each window that starts at a move
+        k = int(np.argmax(asked))
+        if asked[k] > can and (worst is None or asked[k] - can > worst[1] - worst[2]):
+            worst = (motor.channel, int(asked[k]), can)
     return worst
+
+
+def nearest_to_axis(chord) -> float:
+    """Arc length along the chord of its point nearest the base axis."""
+    direction = np.subtract(chord.end, chord.start)
+    start = np.asarray(chord.start, dtype=float)
+    s = -(start[:2] @ direction[:2]) / (direction[:2] @ direction[:2]) * chord.length
+    return float(np.clip(s, 0.0, chord.length))
 
 
 def judge(outcome: Outcome, report: Report) -> None:
@@ -143,15 +163,19 @@ def judge(outcome: Outcome, report: Report) -> None:
                    f"Worst distance of the tip from the {paths[0].kind} at the servo rate: {worst:.3f} cm "
                    f"(full credit within {TRACK_FULL} cm, half within {TRACK_HALF} cm).")
     speeds = window_speeds(tips, paths[0], a0, a1) if covered else np.array([])
-    if not len(speeds):
+    sliding = (window_speeds(tips, paths[0], a0, a1, SHORT_WINDOW, rig.servo_period)
+               if covered else np.array([]))
+    if not len(speeds) or not len(sliding):
         report.add(SPEED, 0.0, POINTS[SPEED], "No credit until the path is covered.")
     else:
-        off = float(np.abs(speeds / SPEED_CM_S - 1).max())
-        fraction = 1.0 if off <= SPEED_FULL else 0.5 if off <= SPEED_HALF else 0.0
+        fraction = min(speed_grade(speeds, SPEED_FULL, SPEED_HALF),
+                       speed_grade(sliding, SHORT_FULL, SHORT_HALF))
         report.add(SPEED, fraction, POINTS[SPEED],
                    f"The tip's speed over {WINDOW} s windows ran from {speeds.min():.2f} to "
                    f"{speeds.max():.2f} cm/s (asked: {SPEED_CM_S:g}; full credit within "
-                   f"{SPEED_FULL:.0%}, half within {SPEED_HALF:.0%}).")
+                   f"{SPEED_FULL:.0%}, half within {SPEED_HALF:.0%}), and over any {SHORT_WINDOW} s "
+                   f"from {sliding.min():.2f} to {sliding.max():.2f} cm/s (full credit within "
+                   f"{SHORT_FULL:.0%}, half within {SHORT_HALF:.0%}).")
     reached = transit.complete and c1 > c0
     if not reached:
         why = "The arm never got to the chord past the base axis (the third path)."
@@ -159,23 +183,40 @@ def judge(outcome: Outcome, report: Report) -> None:
             report.add(name, 0.0, POINTS[name], why)
     else:
         t_start, t_end = tips[c0, 0], tips[c1 - 1, 0]
+        chord_path = paths[2]
+        s_tips, d_tips = chord_path.closest(tips[c0:c1, 1:])
+        near = d_tips <= NEAR_CHORD
+        # the singular region is where the chord passes the base axis: tests of what the
+        # controller did there count only for a tip that was there (within 1 cm along the
+        # chord of its point nearest the axis), near the line
+        passed = bool(np.any(near & (np.abs(s_tips - nearest_to_axis(chord_path)) <= 1.0)))
+        through = chord.complete and bool(near.all())
         excess = commanded_excess(rig.record.journal, t_start, t_end + 1.0, rig.robot)
-        overflows = rig.controller.tally.get("overflow", 0)
+        overflows = sum(1 for e in rig.controller.events
+                        if e.kind == "overflow" and t_start <= e.time <= t_end + 1.0)
         fine = excess is None and overflows == 0
         detail = ("No window asked a motor for more than its speed, and no counter overflowed."
                   if fine else
-                  (f"Motor {excess[0]} was asked for {excess[1]} counts within {WINDOW} s; it can travel "
-                   f"{excess[2]}: near the singularity your joint rates ran past the motors' speed "
-                   "(scale the step, or damp the inverse). " if excess else "")
-                  + (f"{overflows} moves overflowed an error counter." if overflows else ""))
-        report.add(WITHIN, 1.0 if fine else 0.0, POINTS[WITHIN], detail)
-        stray = chord.max_deviation
-        report.add(ON_LINE, 1.0 if stray <= ON_LINE_LIMIT else 0.0, POINTS[ON_LINE],
-                   f"Through the singular region the tip strayed up to {stray:.2f} cm from the chord "
-                   f"(limit {ON_LINE_LIMIT} cm).")
-        report.add(THROUGH, 1.0 if chord.complete else 0.0, POINTS[THROUGH],
-                   f"The arm got through to the chord's end at t = {t_end:.1f} s." if chord.complete else
-                   f"The tip covered {chord.progress:.1f} of the chord's {paths[2].length:.1f} cm.")
+                  (f"Motor {excess[0]} was asked for {excess[1]} counts within {WINDOW} s; it can "
+                   f"travel {excess[2]}: near the singularity your joint rates ran past the "
+                   "motors' speed (scale the step, or damp the inverse). " if excess else "")
+                  + (f"{overflows} moves overflowed an error counter on the chord." if overflows else ""))
+        if not passed:
+            why = ("The tip never got past the chord's point nearest the base axis while near "
+                   f"the chord (within {NEAR_CHORD} cm): no credit for what happens there.")
+            report.add(WITHIN, 0.0, POINTS[WITHIN], why + ("" if fine else " " + detail))
+            report.add(ON_LINE, 0.0, POINTS[ON_LINE], why)
+        else:
+            report.add(WITHIN, 1.0 if fine else 0.0, POINTS[WITHIN], detail)
+            stray = chord.max_deviation
+            report.add(ON_LINE, 1.0 if stray <= ON_LINE_LIMIT else 0.0, POINTS[ON_LINE],
+                       f"Through the singular region the tip strayed up to {stray:.2f} cm from the "
+                       f"chord (limit {ON_LINE_LIMIT} cm).")
+        report.add(THROUGH, 1.0 if through else 0.0, POINTS[THROUGH],
+                   f"The arm got through to the chord's end at t = {t_end:.1f} s." if through else
+                   f"The tip covered {chord.progress:.1f} of the chord's {chord_path.length:.1f} cm"
+                   + ("" if near.all() else f", but left it by more than {NEAR_CHORD} cm on the way")
+                   + ".")
     earned = any(t.score > 0 for t in report.tests)
     report.add(CLEAN, 1.0 if outcome.run.clean and earned else 0.0, POINTS[CLEAN],
                outcome.run.describe() if earned else "No credit until something is tracked. "

@@ -26,7 +26,7 @@ SETTLE = 0.5  # s the servo settles in, before and under the force
 RELATIVE = 0.10  # a measured deflection may be this far off, plus
 ABSOLUTE = 0.02  # cm
 COUNT_TOLERANCE = 1.5  # counts: the encoder is read to a whole count before and under the force
-COUNT_RELATIVE = 0.10  # of the largest deflection: the law is first order, the arm turns as it yields
+COUNT_RELATIVE = 0.10  # of the largest count an encoder moved: the law is first order, the arm turns as it yields
 
 
 def _call(function, *args):
@@ -120,7 +120,8 @@ def check_measured(module: ModuleType, report: Report, rng, robot) -> None:
             if error:
                 notes.append(f"deflection(q, {np.round(force, 3).tolist()}) raised:\n{error}")
                 break
-            miss = float(np.linalg.norm(got - measured)) if got.shape == (3,) else np.inf
+            miss = (float(np.linalg.norm(got - measured)) if got.shape == (3,) and np.isfinite(got).all()
+                    else np.inf)
             if miss <= RELATIVE * np.linalg.norm(measured) + ABSOLUTE:
                 passed += 1
             elif len(notes) < 2:
@@ -131,8 +132,8 @@ def check_measured(module: ModuleType, report: Report, rng, robot) -> None:
                 counts, error = _call(module.motor_deflection, q.tolist(), force.tolist())
                 if error:
                     count_notes.append(f"motor_deflection raised:\n{error}")
-                elif counts.shape == (5,) and np.abs(counts - moved).max() <= (
-                        COUNT_TOLERANCE + COUNT_RELATIVE * np.abs(counts).max()):
+                elif (counts.shape == (5,) and np.isfinite(counts).all()
+                      and np.abs(counts - moved).max() <= COUNT_TOLERANCE + COUNT_RELATIVE * np.abs(moved).max()):
                     counted += 1
                 elif len(count_notes) < 2:
                     count_notes.append(f"force {np.round(force, 3).tolist()} N: you predicted "
