@@ -62,3 +62,16 @@ def test_every_package_folder_is_in_the_wheel():
             parts = init.parent.relative_to(folder).parts
             found.add(".".join([package, *parts]))
     assert sorted(found - listed) == []
+
+
+def test_every_project_handout_is_in_the_wheel():
+    """The grader and `rhino-gym autograder` ship each project's README.md (the handout)."""
+    import configparser
+
+    config = configparser.ConfigParser()
+    config.read(REPO / "setup.cfg")
+    data = config["options.package_data"]
+    missing = [folder.name for folder in sorted((REPO / "projects").iterdir())
+               if (folder / "README.md").is_file()
+               and "*.md" not in data.get(f"rhino_gym.projects.{folder.name}", "")]
+    assert missing == []
