@@ -31,6 +31,13 @@ bench: $(STAMP)
 	$(PY) benchmarks/controllers.py
 	$(PY) benchmarks/jacobian.py
 	$(PY) benchmarks/chapter6.py --picture docs/rate_tracking.png
+	$(PY) benchmarks/camera.py --picture docs/camera.png
+	$(PY) benchmarks/vision.py --figures
+	$(PY) benchmarks/image.py
+	$(PY) benchmarks/vpick.py
+	$(PY) benchmarks/trajectory.py --picture docs/straight_line.png
+	$(PY) benchmarks/pick.py
+	$(PY) benchmarks/thread.py --joint
 
 baseline: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[rl]'

@@ -1,7 +1,9 @@
 """Chapter 6's measures: the RATE reference on 50 seeds and the STIFF law at 50 poses.
 
-RATE: the reference rate controller (projects/rate/reference) runs over a bare
-Rig on each seed's hidden path, transit and singular chord; the figures are
+RATE: the reference rate controller (projects/rate/reference) runs in-process
+on the grader's own SimDevice (fast mode: each command's characters take their
+time on the line) on each seed's hidden path, transit and singular chord,
+through rhino_gym.grading.inprocess.grade_in_process; the figures are
 the worst distance of the true tool tip from the path at the servo rate, the
 speed over 0.5 s windows, and the full grade. STIFF: at 50 comfortable poses
 a 10 N force in a random direction comes on at the tool tip; the tip's
@@ -21,6 +23,7 @@ import numpy as np
 
 from rhino_gym.benchmarking import write_results
 from rhino_gym.envs.stiff import comfortable_pose
+from rhino_gym.grading.inprocess import grade_in_process
 from rhino_gym.kinematics import deflection
 from rhino_gym.projects.rate import checker as rate
 from rhino_gym.projects.stiff.checker import measure
@@ -42,11 +45,11 @@ def reference():
 def rate_figures(seeds: int) -> tuple[dict, dict]:
     program, rows, kept = reference(), [], {}
 
-    def keep(rig, context):
-        kept["tips"], kept["paths"] = np.array(rig.record.tips), context["paths"]
+    def keep(device, context):
+        kept["tips"], kept["paths"] = np.array(device.rig.record.tips), context["paths"]
 
     for seed in range(seeds):
-        report = rate.grade_in_process(program, seed, keep=keep if seed == 0 else None)
+        report = grade_in_process("rate", program, seed, keep=keep if seed == 0 else None)
         if seed == 0:
             kept["report"] = report
         tests = {t.name: t.output.splitlines()[0] for t in report.tests}

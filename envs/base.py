@@ -17,7 +17,11 @@ resolved-motion rate control (rhino_gym.envs.tool_action).
 Observation: `obs_mode="controller"` gives only what a program on the serial
 line sees, the reply bytes of this step's commands as a string;
 `obs_mode="state"` gives a numeric Dict (encoder, error, switches, inputs,
-stalled, thermal, gripper, task).
+stalled, thermal, gripper, task); `obs_mode="pixels"` adds to that Dict
+"image", the overhead camera's grey picture as uint8 height x width x 1
+(channel last, as SB3's CnnPolicy and MultiInputPolicy take images), drawn by
+the fast renderer (World.overhead_image(renderer="fast")) so that looking
+every step costs under a millisecond (0.5 ms at 320 x 240).
 
 One step is `control_period` seconds of sim time (default 0.05 s), a whole
 number of the controller's servo periods (1/60 s, from the robot data file):
@@ -54,6 +58,7 @@ REPLY_CHARSET = "".join(chr(c) for c in range(32, 128))
 COUNTS_CHANNELS = "FEDCBA"
 MAX_COMMAND_LENGTH = 512
 ACTION_MODES = ("text", "counts", "tool")
+OBS_MODES = ("controller", "state", "pixels")
 
 __all__ = ["RhinoEnv", "Layout", "StepRecord", "COUNTS_CHANNELS", "MAX_COMMAND_LENGTH"]
 
@@ -82,8 +87,9 @@ class RhinoEnv(gym.Env):
                  render_mode: str | None = None, control_period: float = 0.05,
                  robot: str | RobotSpec = "rhino_xr3", workcell: str | WorkcellSpec = "default",
                  **task_options: Any) -> None:
-        if obs_mode not in ("controller", "state"):
-            raise ValueError(f"obs_mode must be 'controller' or 'state', got {obs_mode!r}")
+        if obs_mode not in OBS_MODES:
+            raise ValueError(f"obs_mode must be one of {', '.join(map(repr, OBS_MODES))}, "
+                             f"got {obs_mode!r}")
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {', '.join(map(repr, ACTION_MODES))}, "
                              f"got {action_mode!r}")
@@ -200,6 +206,10 @@ class RhinoEnv(gym.Env):
     def _state_space(self) -> spaces.Dict:
         box = lambda low, high: spaces.Box(low, high, (8,), np.float32)  # noqa: E731
         travel = self.robot.gripper.travel if self.robot.gripper else 0.0
+        image = {}
+        if self.obs_mode == "pixels":  # the size the camera really has (a task may move it)
+            camera = self.rig.world.workcell.camera
+            image["image"] = spaces.Box(0, 255, (camera.height, camera.width, 1), np.uint8)
         return spaces.Dict({
             "encoder": box(-1e6, 1e6),
             "error": box(-128, 127),
@@ -209,6 +219,7 @@ class RhinoEnv(gym.Env):
             "thermal": box(0, 1),
             "gripper": spaces.Box(-0.5, travel + 0.5, (1,), np.float32),
             "task": self.task.feature_space(),
+            **image,
         })
 
     def _observation(self):
@@ -216,7 +227,7 @@ class RhinoEnv(gym.Env):
             return self._record.replies.decode("latin-1")
         c = self.rig.controller
         f32 = lambda values: np.asarray(values, dtype=np.float32)  # noqa: E731
-        return {
+        observation = {
             "encoder": f32(self.rig.encoder_counts()),
             "error": f32(c.errors()),
             "switches": f32(c.switch_bits()),
@@ -226,6 +237,9 @@ class RhinoEnv(gym.Env):
             "gripper": f32([self.rig.world.finger_closure()]),
             "task": self.task.features().astype(np.float32),
         }
+        if self.obs_mode == "pixels":
+            observation["image"] = self.rig.world.overhead_image(renderer="fast")[..., None]
+        return observation
 
     def _info(self, success: bool | None = None, failure: str | None = None) -> dict[str, Any]:
         c = self.rig.controller

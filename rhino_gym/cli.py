@@ -1,4 +1,4 @@
-"""The `rhino-gym` command line: demo, serve, grade, autograder, teach."""
+"""The `rhino-gym` command line: demo, serve, grade, autograder, teach, workcell."""
 from __future__ import annotations
 
 import argparse
@@ -10,6 +10,7 @@ import gymnasium
 import rhino_gym  # noqa: F401  (registers the envs)
 from rhino_gym.render import save_gif
 from rhino_gym.serial.linetime import BAUD_RATES
+from rhino_gym.workcells import WORKCELL_DIR
 
 
 class RecordingLine:
@@ -131,6 +132,101 @@ def serve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _xyz(values, digits: int = 1) -> str:
+    return "(" + ", ".join(f"{v:.{digits}f}" for v in values) + ")"
+
+
+def workcell(name_or_path: str, out: Path | None = None) -> int:
+    """WORKCELL: validate a workcell file, print what it holds, and draw the camera's picture
+    (TinyRenderer, grey) and a 3D view of the cell, the arm at home, as PNGs in `out`."""
+    import math
+
+    import numpy as np
+    from PIL import Image
+
+    from rhino_gym.datafile import DataFileError
+    from rhino_gym.robots import load_robot
+    from rhino_gym.sim.world import World
+    from rhino_gym.vision import PinholeCamera
+    from rhino_gym.workcells import load_workcell
+
+    try:
+        cell = load_workcell(name_or_path)
+    except DataFileError as exc:
+        print(f"rhino-gym workcell: {exc}", file=sys.stderr)
+        return 2
+    cam = cell.camera
+    print(f"workcell {cell.name!r} from {cell.path}: valid")
+    t = cell.table
+    print(f"table: {t.size[0]:g} x {t.size[1]:g} cm, {t.size[2]:g} cm thick, top at z = 0 "
+          f"centred on ({t.centre[0]:g}, {t.centre[1]:g}); colour {_xyz(t.colour, 2)}, "
+          f"friction {t.friction:g}")
+    print(f"blocks: {len(cell.blocks)}")
+    if cell.blocks:
+        width = max(4, *(len(b.name) for b in cell.blocks))
+        print(f"  {'name':<{width}}  {'size x, y, z (cm)':<18}  {'position (cm)':<14}  "
+              f"{'yaw (deg)':>9}  {'mass (kg)':>9}")
+        for b in cell.blocks:
+            size = " x ".join(f"{s:g}" for s in b.size)
+            print(f"  {b.name:<{width}}  {size:<18}  {_xyz(b.position):<14}  "
+                  f"{math.degrees(b.yaw):9.1f}  {b.mass:9.3f}")
+    model = PinholeCamera.from_spec(cam)
+    print("camera:")
+    print(f"  pose: at {_xyz(cam.position)} cm, looking at {_xyz(cam.target)}, "
+          f"up {_xyz(cam.up)}")
+    across = math.degrees(2 * math.atan(cam.width / 2 / model.fx))
+    fov = f"field of view {across:.1f} x {cam.fov:.1f} deg (across x down)"
+    if cam.focal_length is not None and cam.pixel_size is not None:
+        pitch = " x ".join(f"{s:g}" for s in cam.pixel_size)
+        print(f"  lens: focal length {cam.focal_length:g} mm over {pitch} mm pixels; "
+              f"fx, fy = {model.fx:.1f}, {model.fy:.1f} px; {fov}")
+    else:
+        print(f"  lens: {fov} (from fov, square pixels); fx = fy = {model.fx:.1f} px")
+    print(f"  image: {cam.width} x {cam.height} px, {cam.grey_levels} grey levels; "
+          f"clip planes {cam.near:g} to {cam.far:g} cm")
+    centre = np.array([model.cu, model.cv])
+    on_table = model.pixel_to_plane(np.stack([centre, centre + [1.0, 0.0], centre + [0.0, 1.0]]))
+    if np.isnan(on_table).any():
+        print("  on the table: the line of sight does not meet the table plane (z = 0)")
+    else:
+        du, dv = np.linalg.norm(on_table[1:] - on_table[0], axis=1)
+        print(f"  on the table (z = 0), at the image centre: one pixel is {du:.3f} x {dv:.3f} cm, "
+              f"the image {du * cam.width:.1f} x {dv * cam.height:.1f} cm")
+    light = cam.light
+    print(f"  light: towards the lamp {_xyz(light.direction, 2)}, ambient {light.ambient:g}, "
+          f"diffuse {light.diffuse:g}")
+    print("inputs: " + " ".join(str(level) for level in cell.inputs))
+    folder = Path(out) if out is not None else Path("out") / "workcell" / cell.name
+    robot = load_robot()
+    world = World(robot, cell)
+    try:
+        world.set_arm(robot.q_home)
+        overhead, view = world.overhead_image("tiny"), world.view_image()
+    finally:
+        world.close()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for name, image in (("overhead.png", overhead), ("view.png", view)):
+            Image.fromarray(image).save(folder / name)
+    except OSError as exc:
+        print(f"rhino-gym workcell: cannot write the pictures into {folder}: {exc}",
+              file=sys.stderr)
+        return 1
+    print(f"overhead picture (TinyRenderer, grey {cam.width} x {cam.height}, arm at home): "
+          f"{folder / 'overhead.png'}")
+    print(f"3D view ({view.shape[1]} x {view.shape[0]}): {folder / 'view.png'}")
+    return 0
+
+
+def project_names() -> list[str]:
+    """The project folders' names, read without importing their checkers."""
+    import pkgutil
+
+    import rhino_gym.projects
+
+    return sorted(m.name for m in pkgutil.iter_modules(rhino_gym.projects.__path__) if m.ispkg)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="rhino-gym", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -151,16 +247,17 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--picture-dir", metavar="DIR", help="let `~PICTURE path` write files, only "
                    "inside DIR (off by default)")
     d = sub.add_parser("demo", help="run a reference solution and save pictures of it")
-    d.add_argument("which", nargs="?", choices=["home", "torque"], default="home",
-                   help="home: HOME homing the arm (a GIF); torque: the chapter 7 controllers "
-                        "(plots and a GIF)")
+    d.add_argument("which", nargs="?", choices=["home", "pick", "thread", "torque"], default="home",
+                   help="home: HOME homing the arm (a GIF); pick: PICK from the feeder (a GIF); "
+                        "thread: THREAD through the openings (a GIF); torque: the chapter 7 "
+                        "controllers (plots and a GIF)")
     d.add_argument("--seed", type=int, default=7)
     d.add_argument("--out", type=Path, default=None,
-                   help="the GIF (home, default out/home_demo.gif) or folder (torque, default out/torque)")
+                   help="the GIF (default out/WHICH_demo.gif) or folder (torque, default out/torque)")
     d.add_argument("--every", type=int, default=4, help="keep a frame every N steps")
     d.add_argument("--quiet", action="store_true", help="do not print the status line")
     g = sub.add_parser("grade", help="grade a submission; writes Gradescope's results.json")
-    g.add_argument("project", help="grasp, home, manual, dirkin, invkin or torque")
+    g.add_argument("project", help="one of: " + ", ".join(project_names()))
     g.add_argument("submission", help="a Python file or any executable, or a folder of them")
     g.add_argument("--results", default="results.json",
                    help="the results file (for a folder: the results folder, default results/)")
@@ -171,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="a folder: grade N submissions at once (each in its own process)")
     a = sub.add_parser("autograder", help="build the zip Gradescope runs (setup.sh, "
                        "run_autograder, a wheel of this checkout, the secret)")
-    a.add_argument("project", help="grasp, home, manual, dirkin or invkin")
+    a.add_argument("project", help="one of: " + ", ".join(project_names()))
     a.add_argument("--out", type=Path, default=Path("autograder.zip"))
     a.add_argument("--file", dest="expected", metavar="NAME",
                    help="the file name students are told to hand in (default PROJECT.py)")
@@ -183,7 +280,15 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--env", default="RhinoGym/Manual-v0")
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--terminal", action="store_true", help="the terminal interface even with a display")
+    w = sub.add_parser("workcell", help="check a workcell file, print it, and draw its camera's "
+                       "picture and a 3D view (PNG)")
+    w.add_argument("file", help="a workcell file, or a shipped one's name: "
+                   + ", ".join(sorted(p.stem for p in WORKCELL_DIR.glob("*.toml"))))
+    w.add_argument("--out", type=Path, metavar="DIR",
+                   help="where the pictures go (default out/workcell/NAME/)")
     args = parser.parse_args(argv)
+    if args.command == "workcell":
+        return workcell(args.file, args.out)
     if args.command == "teach":
         from rhino_gym.teach import teach
 
@@ -228,6 +333,13 @@ def main(argv: list[str] | None = None) -> int:
             for path in demo_torque(args.out or Path("out/torque")):
                 print(f"wrote {path.resolve()}")
             return 0
+        if args.which in ("pick", "thread"):
+            from importlib import import_module
+
+            module = import_module(f"rhino_gym.demo_{args.which}")
+            path = module.main(args.out or Path(f"out/{args.which}_demo.gif"), seed=args.seed)
+            print(f"wrote {Path(path).resolve()}")
+            return 0 if Path(path).exists() else 1
         path = demo(args.seed, args.out or Path("out/home_demo.gif"), args.every, args.quiet)
         return 0 if path.exists() else 1
     return 2

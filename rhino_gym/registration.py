@@ -13,10 +13,13 @@ ENVS = {
     "RhinoGym/Grasp-v0": ("rhino_gym.envs.grasp:GraspEnv", 200),
     "RhinoGym/Home-v0": ("rhino_gym.envs.home:HomeEnv", 1200),
     "RhinoGym/Manual-v0": ("rhino_gym.envs.manual:ManualEnv", 2400),
+    "RhinoGym/Pick-v0": ("rhino_gym.envs.pick:PickEnv", 2400),
     "RhinoGym/Reach-v0": ("rhino_gym.envs.reach:ReachEnv", 400),
     "RhinoGym/Rate-v0": ("rhino_gym.envs.rate:RateEnv", 300),
     "RhinoGym/Stiff-v0": ("rhino_gym.envs.stiff:StiffEnv", 100),
+    "RhinoGym/Thread-v0": ("rhino_gym.envs.thread:ThreadEnv", 1200),
     "RhinoGym/Torque-v0": ("rhino_gym.envs.torque:TorqueEnv", 600),
+    "RhinoGym/VPick-v0": ("rhino_gym.envs.vpick:VPickEnv", 1200),
 }
 
 

@@ -46,6 +46,16 @@ def test_demo_homes_the_arm_and_saves_a_gif(tmp_path, capsys):
     assert (frames[0] != frames[-1]).any()  # the arm moved
 
 
+@pytest.mark.parametrize("which,verdict", [("pick", "PICK"), ("thread", "THREAD")])
+def test_chapter5_demos_run_the_reference_and_save_a_gif(tmp_path, capsys, which, verdict):
+    gif = tmp_path / f"{which}.gif"
+    assert main(["demo", which, "--seed", "2", "--out", str(gif)]) == 0
+    out = capsys.readouterr().out
+    assert verdict in out and str(gif.resolve()) in out
+    frames = imageio.mimread(gif)
+    assert len(frames) > 5 and (frames[0] != frames[-1]).any()
+
+
 def test_ik_benchmark_short_run_solves_every_target(tmp_path):
     result = load_benchmark("ik").run(targets=2000, lm_targets=5, out=tmp_path / "ik.json")
     saved = json.loads((tmp_path / "ik.json").read_text())

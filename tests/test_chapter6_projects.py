@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from rhino_gym.grading.inprocess import grade_in_process
 from rhino_gym.grading.report import load_submission
 from rhino_gym.projects.rate import checker as rate_checker
 from rhino_gym.projects.stiff import checker as stiff_checker
@@ -31,7 +32,9 @@ def with_tail(tmp_path: Path, project: str, tail: str) -> Path:
     return path
 
 
-grade_rate_in_process = rate_checker.grade_in_process
+def grade_rate_in_process(program, seed: int):
+    """RATE on the grader's own device, in this process (line time counts, as graded)."""
+    return grade_in_process("rate", program, seed)
 
 
 def test_rate_reference_scores_full_marks_on_50_seeds():

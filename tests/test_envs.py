@@ -152,7 +152,7 @@ def test_human_render_without_a_display_prints_the_status_line(make_env, monkeyp
 
 def test_bad_constructor_arguments_are_refused_clearly():
     with pytest.raises(ValueError, match="obs_mode"):
-        gymnasium.make("RhinoGym/Home-v0", obs_mode="pixels")
+        gymnasium.make("RhinoGym/Home-v0", obs_mode="camera")
     with pytest.raises(ValueError, match="control_period"):
         gymnasium.make("RhinoGym/Home-v0", control_period=0.051)
     env = gymnasium.make("RhinoGym/Home-v0")

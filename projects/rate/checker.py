@@ -221,33 +221,3 @@ def judge(outcome: Outcome, report: Report) -> None:
     report.add(CLEAN, 1.0 if outcome.run.clean and earned else 0.0, POINTS[CLEAN],
                outcome.run.describe() if earned else "No credit until something is tracked. "
                + outcome.run.describe())
-
-
-def grade_in_process(program, seed: int, keep=None) -> Report:
-    """Judge `program.rate(line, job)` run here over a bare Rig (no sandbox, no serial line:
-    for the reference's 50 seeds and the benchmark; graded submissions go through the
-    grader). `keep(rig, context)`, if given, sees the Rig before it is closed."""
-    from gymnasium.utils import seeding as _seeding
-
-    from rhino_gym.envs.line import RigLine
-    from rhino_gym.envs.rate import RateTask
-    from rhino_gym.grading.report import RunResult
-    from rhino_gym.sim import Rig
-
-    rig = Rig(record=True)
-    try:
-        task = RateTask(rig)
-        rng, _ = _seeding.np_random(seed)
-        rig.reset(task.layout(rng))
-        task.on_reset()
-        text, context = job(seed)
-        program.rate(RigLine(rig, period=0.0), text)
-        rig.advance(0.5)
-        report = Report("RATE")
-        judge(Outcome(rig, task, RunResult(0, False, False, "", 0, 0.0), len(rig.record.journal),
-                      None, context), report)
-        if keep is not None:
-            keep(rig, context)
-        return report
-    finally:
-        rig.close()

@@ -81,7 +81,8 @@ class SimDevice:
     """A Rig and a task made to behave like a Mark III on a serial line.
 
     `profile` limits the environment commands a line answers (a grader's);
-    `picture_dir` is the one folder `~PICTURE path` may write into (None: off).
+    `picture_dir` is the one folder `~PICTURE path` may write into (None: off);
+    `after_period`, if set, is called after every servo period (demos draw frames there).
     """
 
     def __init__(self, rig: Rig, task: Task, seed: int | None = 0, mode: str = "fast",
@@ -105,6 +106,9 @@ class SimDevice:
         self._waiting: list[Connection] = []  # fast mode: connections in a ~WAIT
         self._connection: Connection | None = None  # whose command is running
         self._wall = time.monotonic()
+        # Called after every servo period, once the task has looked (a demo drawing frames);
+        # it must not drive the device itself.
+        self.after_period: Callable[[], None] | None = None
         self.reset(seed)
 
     @classmethod
@@ -180,10 +184,13 @@ class SimDevice:
         self._schedule(connection, reply())
 
     def _watch(self) -> None:
-        """After every servo period: the task sees the events and success is looked for."""
+        """After every servo period: the task sees the events, success is looked for, then
+        `after_period` (if set) is called."""
         self.task.observe(self.rig.new_events())
         if self.first_success is None and self.task.is_success():
             self.first_success = self.rig.time
+        if self.after_period is not None:
+            self.after_period()
 
     def tick(self, now: float | None = None) -> None:
         """Realtime mode: catch the sim up with the wall clock."""

@@ -165,6 +165,13 @@ class Rig:
                        JournalEntry(self.controller.time, command, result.reply, result.error))
         return result
 
+    def use_workcell(self, workcell: WorkcellSpec) -> None:
+        """Move the arm to another workcell (a task with a cell of its own; the serial device
+        builds its Rig in the default one). The next reset lays it out."""
+        self.workcell = workcell
+        self.world.use_workcell(workcell)
+        self.servo.sync()
+
     @property
     def tool_force(self) -> tuple[float, float, float]:
         """The outside force at the tool tip (N, base frame), applied every physics substep."""

@@ -8,17 +8,26 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from importlib import resources
+from typing import TYPE_CHECKING
+
+from dataclasses import replace
 
 import numpy as np
 import pybullet as p
 
+from rhino_gym.camera import gl_projection_matrix, gl_view_matrix, quantise, to_grey
 from rhino_gym.robots import RobotSpec
-from rhino_gym.workcells import Block, WorkcellSpec
+from rhino_gym.vision import PinholeCamera
+from rhino_gym.workcells import Block, Feeder, WorkcellSpec
+
+if TYPE_CHECKING:
+    from rhino_gym.sim.fast_camera import FastCamera
 
 CM = 0.01
 TIME_STEP = 1.0 / 120.0  # physics substep, s
 PAD_STIFFNESS = 2000.0
 PAD_DAMPING = 20.0
+FEEDER_COLOUR = (0.55, 0.57, 0.62)  # the chutes: brushed steel, lighter than blocks
 
 
 def urdf_path(name: str = "rhino_xr3.urdf") -> str:
@@ -86,12 +95,28 @@ class World:
                              physicsClientId=cid)
         for block in self.workcell.blocks:
             self._add_block(block)
+        self.feeders: dict[str, int] = {}  # feeder name -> its chute's static body
+        for feeder in self.workcell.feeders:
+            self._add_feeder(feeder)
 
     def rebuild(self) -> None:
         """Rebuild the world from scratch: every episode starts from identical solver state."""
         self.blocks.clear()
         self._block_specs.clear()
         self._build()
+
+    def use_workcell(self, workcell: WorkcellSpec) -> None:
+        """Rebuild in another workcell (a task with a cell of its own: Pick's feeder, VPick's
+        marks), its camera and renderers with it."""
+        self.workcell = workcell
+        self._fast_camera = None
+        self.rebuild()
+
+    def set_camera(self, camera) -> None:
+        """Move the overhead camera (a task that knocks it each episode); nothing is rebuilt."""
+        if camera != self.workcell.camera:
+            self.workcell = replace(self.workcell, camera=camera)
+            self._fast_camera = None
 
     def _add_block(self, block: Block) -> None:
         cid = self.client
@@ -106,6 +131,74 @@ class World:
                          activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=cid)
         self.blocks[block.name] = body
         self._block_specs[block.name] = block
+
+    # -- part feeders ------------------------------------------------------------------------
+    def _add_feeder(self, feeder: Feeder) -> None:
+        """The chute as one static body of boxes, then its queue of blocks, each a free body.
+
+        The chute's frame (x downhill along the floor, y across, z out of the floor) has its
+        origin on the floor under the front block's centre. Floor and stop run the chute's
+        width; the rails stop one block short of the stop, so the fingers can reach the front
+        block's sides; two legs hold it up. The blocks' friction is 1, so a block on the chute
+        slides with the feeder's friction (PyBullet multiplies the two). Chute and blocks are
+        multibodies like every other body here, not rigid bodies (maximal coordinates): those
+        would halve the solver's work on a resting queue, but PyBullet reports an uninitialised
+        inertial frame for them, and the fast overhead renderer places shapes by it.
+        """
+        cid = self.client
+        sx, sy, sz = feeder.block_size
+        wall, half_width = feeder.wall, sy / 2 + feeder.clearance / 2 + feeder.wall
+        back = sx / 2 - feeder.length  # the floor's uphill end, x in the chute frame
+        rail_end = -sx / 2 - 0.1  # the rails end just behind the front block
+        boxes = [  # (centre, half extents) in the chute frame, cm
+            ((back / 2 + (sx / 2 + wall) / 2, 0.0, -wall / 2),
+             ((sx / 2 + wall - back) / 2, half_width, wall / 2)),  # floor, under the stop too
+            ((sx / 2 + wall / 2, 0.0, feeder.stop / 2), (wall / 2, half_width, feeder.stop / 2)),
+        ]
+        for side in (-1, 1):
+            boxes.append((((back + rail_end) / 2, side * (half_width - wall / 2), feeder.rails / 2),
+                          ((rail_end - back) / 2, wall / 2, feeder.rails / 2)))
+        tilt = p.getQuaternionFromEuler(feeder.orientation(), physicsClientId=cid)
+        origin = np.array(feeder.pick_centre) - sz / 2 * np.array(feeder.normal)
+        rotation = np.array(p.getMatrixFromQuaternion(tilt, physicsClientId=cid)).reshape(3, 3)
+        frames = [p.getQuaternionFromEuler([0, 0, 0])] * len(boxes)
+        upright = p.getQuaternionFromEuler([0, -feeder.slope, 0], physicsClientId=cid)
+        for x in (back + wall / 2, sx / 2 + wall / 2):  # legs, vertical, down to the table
+            foot = origin + rotation @ np.array([x, 0.0, -wall])  # under the floor's centre line
+            height = float(foot[2])
+            if height > 0.05:
+                centre = rotation.T @ (np.array([foot[0], foot[1], height / 2]) - origin)
+                boxes.append((tuple(centre), (wall / 2, half_width, height / 2)))
+                frames.append(upright)
+        shapes = dict(shapeTypes=[p.GEOM_BOX] * len(boxes),
+                      halfExtents=[[h * CM for h in half] for _, half in boxes])
+        positions = [[c * CM for c in centre] for centre, _ in boxes]
+        collision = p.createCollisionShapeArray(**shapes, collisionFramePositions=positions,
+                                                collisionFrameOrientations=frames,
+                                                physicsClientId=cid)
+        visual = p.createVisualShapeArray(**shapes, visualFramePositions=positions,
+                                          visualFrameOrientations=frames,
+                                          rgbaColors=[[*FEEDER_COLOUR, 1]] * len(boxes),
+                                          physicsClientId=cid)
+        body = p.createMultiBody(0, collision, visual, list(origin * CM), tilt,
+                                 physicsClientId=cid)
+        # Friction anchors, not sleep, hold a resting queue still: a sleeping queue would not
+        # wake when its front block is taken by anything but a contact (a test's teleport).
+        p.changeDynamics(body, -1, lateralFriction=feeder.friction, frictionAnchor=1,
+                         physicsClientId=cid)
+        self.feeders[feeder.name] = body
+        half = [s / 2 * CM for s in feeder.block_size]
+        for k, name in enumerate(feeder.block_names):
+            shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
+            look = p.createVisualShape(p.GEOM_BOX, halfExtents=half,
+                                       rgbaColor=[*feeder.block_colour, 1], physicsClientId=cid)
+            centre = feeder.queue_centre(k)
+            block = p.createMultiBody(feeder.block_mass, shape, look, [c * CM for c in centre],
+                                      tilt, physicsClientId=cid)
+            p.changeDynamics(block, -1, lateralFriction=1.0, frictionAnchor=1, physicsClientId=cid)
+            self.blocks[name] = block
+            self._block_specs[name] = Block(name, feeder.block_size, (centre[0], centre[1]),
+                                            feeder.heading, feeder.block_mass, feeder.block_colour)
 
     @staticmethod
     def _block_base(block: Block) -> list[float]:
@@ -200,16 +293,44 @@ class World:
         self.client = None  # type: ignore[assignment]
 
     # -- images ------------------------------------------------------------------------------
-    def overhead_image(self) -> np.ndarray:
-        """The overhead camera's picture: grayscale uint8, height x width."""
+    def overhead_image(self, renderer: str = "tiny") -> np.ndarray:
+        """The overhead camera's picture: grayscale uint8, height x width.
+
+        "tiny" draws it with PyBullet's TinyRenderer (the reference); "fast" with the numpy
+        renderer of rhino_gym.sim.fast_camera, which agrees with it but for pixels on edges.
+        Both take the camera, its lens and its lamp from the workcell file, and both project
+        with the one camera model, `camera_model` (TinyRenderer through the OpenGL matrices
+        built from it).
+        """
+        if renderer == "fast":
+            return self.fast_camera.image()
+        if renderer != "tiny":
+            raise ValueError(f"renderer must be 'tiny' or 'fast', got {renderer!r}")
         cam = self.workcell.camera
-        view = p.computeViewMatrix([c * CM for c in cam.position], [c * CM for c in cam.target],
-                                   list(cam.up), physicsClientId=self.client)
-        projection = p.computeProjectionMatrixFOV(cam.fov, cam.width / cam.height, cam.near * CM,
-                                                  cam.far * CM, physicsClientId=self.client)
-        rgb = self._capture(cam.width, cam.height, view, projection)
-        gray = rgb[..., 0] * 0.299 + rgb[..., 1] * 0.587 + rgb[..., 2] * 0.114
-        return gray.round().astype(np.uint8)
+        model = self.camera_model
+        light = cam.light
+        _, _, rgba, _, _ = p.getCameraImage(
+            cam.width, cam.height, gl_view_matrix(model, CM),
+            gl_projection_matrix(model, cam.near, cam.far, CM),
+            renderer=p.ER_TINY_RENDERER, lightDirection=list(light.direction),
+            lightColor=[1, 1, 1], lightDistance=2.0, shadow=0, lightAmbientCoeff=light.ambient,
+            lightDiffuseCoeff=light.diffuse, lightSpecularCoeff=0.0, physicsClientId=self.client)
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)
+        return quantise(to_grey(rgb), cam.grey_levels)
+
+    @property
+    def camera_model(self) -> PinholeCamera:
+        """The overhead camera's pinhole model (world cm to pixels), from the workcell file."""
+        return PinholeCamera.from_spec(self.workcell.camera)
+
+    @property
+    def fast_camera(self) -> "FastCamera":
+        """The fast overhead renderer, made on first use."""
+        if getattr(self, "_fast_camera", None) is None:
+            from rhino_gym.sim.fast_camera import FastCamera
+
+            self._fast_camera = FastCamera(self)
+        return self._fast_camera
 
     def view_image(self, width: int = 480, height: int = 360) -> np.ndarray:
         """The 3D view from the front-left: RGB uint8, height x width x 3."""

@@ -12,7 +12,9 @@ Every UPDATE seconds: the point the tip should reach next on the path; the
 step from where the commanded pose puts the tip (the counts sent are exact,
 so the model never drifts); joint steps by damped least squares; motor steps
 through the coupling, capped at each motor's speed; counts with the
-fractions carried to the next update.
+fractions carried to the next update. Each update goes out as a servo period
+begins, the sim time kept to the character (RateController), so its moves
+all start in the same period.
 """
 from __future__ import annotations
 
@@ -34,7 +36,10 @@ RAD_PER_COUNT = np.radians([0.2269, 0.1135, 0.1135, 0.1135, 0.3125])
 MAX_SPEED = np.radians([13.917, 18.556, 18.556, 18.556, 30.0])  # motor deg/s
 MOTORS = "FEDCB"
 
-UPDATE = 0.05  # s between updates: at 9600 baud four moves take about 25 ms of line time
+UPDATE = 0.05  # s between updates (three servo periods): at 9600 baud three moves take
+#                about 14 ms of line time, less than one servo period (1/60 s)
+CHAR_TIME = 11 / 9600  # s one character takes on the line (7E2: 11 bits at 9600 baud)
+SERVO_PERIOD = 1 / 60  # s: the controller's servo rate (the robot file's)
 SIGMA_DAMP = 1.0  # cm/rad: below this smallest singular value, damping comes in
 LAMBDA_MAX = 2.0  # cm/rad: the damping at the singularity itself
 PATIENCE = 30.0  # s past the path's end without reaching it: the arm cannot, stop
@@ -94,16 +99,41 @@ class Path:
 
 
 class RateController:
-    """Keeps the pose the counts sent so far command, and the fractions not yet sent."""
+    """Keeps the pose the counts sent so far command, the fractions not yet sent, and the
+    sim time to the character.
+
+    `~TIME` answers the time of the last servo period, without the characters sent since
+    (1.15 ms each). An update's moves reach the controller one after the other; if a servo
+    period begins among them, their motors start a period apart and the tip leaves the
+    path by a millimetre or more. So the controller counts its characters' time too, and
+    every update starts as a servo period does (UPDATE is three of them, the first path
+    starts at 0): its moves all arrive within that period.
+    """
 
     def __init__(self, line, q0: np.ndarray) -> None:
         self.line, self.q = line, q0.copy()
         self.carry = np.zeros(5)
+        self.clock = line.time()  # nothing sent yet: this is the time to the character
+
+    def now(self) -> float:
+        """The sim time: the clock, unless ~TIME is a servo period or more ahead of it (a
+        realtime line, where more than the characters' time passes; ~TIME's 4 decimals
+        may be ahead by a little on any line)."""
+        told = self.line.time()
+        if told >= self.clock + SERVO_PERIOD:
+            self.clock = told
+        return self.clock
+
+    def send(self, commands: str) -> None:
+        reply = self.line.send(commands)
+        self.clock += (len(commands) + 1 + len(reply)) * CHAR_TIME  # each with its CR
 
     def wait_until(self, t: float) -> None:
-        left = t - self.line.time()
+        left = t - self.now()
         if left > 0:
-            self.line.wait(left)
+            ms = math.ceil(left * 1e6) / 1e3  # ~WAIT in whole microseconds, never short of t
+            self.line.wait(ms / 1e3)
+            self.clock += ms / 1e3
 
     def step_towards(self, target: np.ndarray) -> float:
         """Send one update's moves toward target; returns how far the model tip is from it."""
@@ -118,13 +148,13 @@ class RateController:
         self.carry = exact - counts
         moves = [f"{m}{n:+d}" for m, n in zip(MOTORS, counts) if n]
         if moves:
-            self.line.send("\r".join(moves))
+            self.send("\r".join(moves))
         self.q = self.q + np.linalg.solve(C, counts * RAD_PER_COUNT)
         return float(np.linalg.norm(dx))
 
     def follow(self, path: Path, speed: float) -> bool:
         """Trace the path at speed; False if the arm could not get to its end in time."""
-        start, k, duration = self.line.time(), 0, path.length / speed
+        start, k, duration = self.now(), 0, path.length / speed
         while True:
             k += 1
             s = speed * k * UPDATE
