@@ -178,7 +178,8 @@ class BlockWatch:
     untouched: int = 0  # looks in a row with no finger on it since it was carried
     falling: bool = False
     release_time: float = 0.0
-    release_z: float = 0.0
+    release_z: float = 0.0  # cm, its centre at the last look a finger was on it
+    touched_z: float = 0.0  # cm, its centre at the latest look with a finger on it
     still: int = 0  # looks in a row at rest while falling
     placed_at: np.ndarray | None = None  # where it rested when it filled a target
 
@@ -291,6 +292,8 @@ class PickTask(Task):
         watch, (position, _, speed) = self.watch[name], self._poses[name]
         z = float(position[2])
         fingers = self.fingers_on(name)
+        if fingers:
+            watch.touched_z = z  # a drop is measured from here, not from a later look
         if fingers == 2:
             if not watch.held:
                 watch.held, watch.hold_z = True, z
@@ -305,7 +308,7 @@ class PickTask(Task):
             watch.untouched += 1
             if watch.untouched >= RELEASE_OBSERVATIONS:
                 watch.carried, watch.falling = False, True
-                watch.release_time, watch.release_z, watch.still = now, z, 0
+                watch.release_time, watch.release_z, watch.still = now, watch.touched_z, 0
         elif watch.falling:
             watch.still = watch.still + 1 if speed < REST_SPEED else 0
             if watch.still >= 3:

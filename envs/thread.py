@@ -11,8 +11,9 @@ point its tool), pointing out from the arm, drawn 10 to 90 degrees below the
 horizontal (about 20 to 90 once the reach checks have had their say). The
 frames stand at base angles 38 to 55 degrees apart and are to be threaded in
 the order given, from one side of the envelope to the other. An opening is
-threaded when the rod's tip crosses the frame's plane along its axis inside
-the hole; the clearance between the rod and the bars is 0.6 cm, so the rod
+threaded when the rod's tip goes in through the hole along its axis (the rod
+within 15 degrees of it) and on to 3 cm past the frame's plane with the rod
+still through the hole (a poke that backs out counts nothing); the clearance between the rod and the bars is 0.6 cm, so the rod
 has to go in along the axis: a straight line of the tool tip with the
 approach held (chapter 5.4's straight-line motion). Each seed's frames are
 chosen so that the straight line through each opening, from the rod's tip
@@ -91,6 +92,8 @@ BAR = 1.0  # cm: width of a frame's bars, in its plane
 FRAME_DEPTH = 1.0  # cm: thickness of a frame along its axis
 STANDOFF = 6.0  # cm before an opening's plane where the rod's tip starts its straight line
 DEPTH = 4.0  # cm past the plane the rod's tip goes (the fingers stay 3.5 cm clear)
+PASS_DEPTH = 3.0  # cm past the plane the tip must get, in through the hole, for a thread to count
+AXIS_TOLERANCE = 15.0  # degrees between the rod and the opening's axis as the tip goes in
 CLEARANCE = 1.0  # cm between any part of arm or rod and any frame, along the planned route
 FLOOR = 5.5  # cm above the table for the rod and gripper on the route: over the blocks (5 cm)
 TOUCH = 0.05  # cm: a contact point this near (or penetrating) is a touch
@@ -422,8 +425,11 @@ class ThreadTracker:
     """What the rod's tip and the contacts did, watched one observation at a time.
 
     A crossing is found between two observations from the tip's signed
-    distance to each plane, its point interpolated; it counts when that point
-    is inside the hole (its axis within HOLE/2 of the centre along both sides).
+    distance to each plane, its point interpolated; it is an entry when that
+    point is inside the hole (its axis within HOLE/2 of the centre along both
+    sides) and the rod lies within AXIS_TOLERANCE of the opening's axis. An
+    entry is a thread once the tip gets PASS_DEPTH past the plane with the
+    rod still through the hole; backing out before that (a poke) undoes it.
     """
 
     openings: tuple[Opening, ...]
@@ -433,6 +439,7 @@ class ThreadTracker:
     problem: str | None = None  # the first reason the task can no longer succeed
     _touching: set = field(default_factory=set)
     _entered: set = field(default_factory=set)
+    _pending: set = field(default_factory=set)  # entered, not yet PASS_DEPTH through
     _tip: np.ndarray | None = None
 
     @property
@@ -447,20 +454,48 @@ class ThreadTracker:
         if self.problem is None:
             self.problem = why
 
-    def update(self, time: float, tip: np.ndarray, contacts: set[tuple[int, str]]) -> int:
-        """Take one observation; returns how many openings it threaded."""
+    def update(self, time: float, tip: np.ndarray, contacts: set[tuple[int, str]],
+               axis: np.ndarray | None = None) -> int:
+        """Take one observation (the rod's tip, and its axis if known); returns how many
+        openings it threaded."""
         before = self.next
+        tip = np.array(tip, dtype=float)
         if self._tip is not None:
             for k, opening in enumerate(self.openings):
-                self._cross(time, k, opening, self._tip, tip)
-        self._tip = np.array(tip, dtype=float)
+                self._cross(time, k, opening, self._tip, tip, axis)
+        for k in sorted(self._pending):
+            self._through(time, k, tip, axis)
+        self._tip = tip
         for k, part in sorted(contacts - self._touching):
             self.touches.append(Touch(time, k, part))
             self._fail(f"the {part} touched opening {k + 1}'s frame at t = {time:.2f} s")
         self._touching = set(contacts)
         return self.next - before
 
-    def _cross(self, time: float, k: int, opening: Opening, was: np.ndarray, now: np.ndarray) -> None:
+    def _through(self, time: float, k: int, tip: np.ndarray, axis: np.ndarray | None) -> None:
+        """An entered opening: threaded once the tip is PASS_DEPTH past with the rod still
+        through the hole; undone if the tip backs out of the plane first."""
+        opening = self.openings[k]
+        depth = float((tip - opening.c) @ opening.a)
+        if depth < 0:
+            self._pending.discard(k)  # a poke, backed out
+            return
+        if depth < PASS_DEPTH:
+            return
+        line = axis if axis is not None else opening.a
+        along = float(line @ opening.a)
+        point = tip - (depth / along) * line - opening.c if along > 1e-6 else tip - opening.c
+        u, v = opening.plane_axes()
+        if max(abs(point @ u), abs(point @ v)) > HOLE / 2:
+            return  # the tip is past, the rod not through the hole
+        self._pending.discard(k)
+        if k == self.next:
+            self.threaded.append(time)
+        elif k > self.next:
+            self._fail(f"opening {k + 1} threaded before opening {self.next + 1}")
+
+    def _cross(self, time: float, k: int, opening: Opening, was: np.ndarray, now: np.ndarray,
+               axis: np.ndarray | None = None) -> None:
         c, a = opening.c, opening.a
         s0, s1 = float((was - c) @ a), float((now - c) @ a)
         if (s0 < 0) == (s1 < 0):
@@ -473,10 +508,10 @@ class ThreadTracker:
         self.crossings.append(Crossing(time, k, forward, float(np.linalg.norm(point))))
         if forward:
             self._entered.add(k)
-            if k == self.next:
-                self.threaded.append(time)
-            elif k > self.next:
-                self._fail(f"opening {k + 1} threaded before opening {self.next + 1}")
+            crooked = axis is not None and math.degrees(
+                math.acos(max(-1.0, min(1.0, float(np.asarray(axis) @ a))))) > AXIS_TOLERANCE
+            if not crooked and k >= self.next:
+                self._pending.add(k)
         elif k not in self._entered:
             self._fail(f"the rod went through opening {k + 1} against its axis")
 
@@ -543,8 +578,8 @@ class ThreadTask(Task):
         return found
 
     def observe(self, events) -> None:
-        tip, _ = self.rod_pose()
-        self.tracker.update(self.rig.time, tip, self.contacts())
+        tip, axis = self.rod_pose()
+        self.tracker.update(self.rig.time, tip, self.contacts(), axis)
 
     # -- what an agent is told ---------------------------------------------------------------
     def _guidance(self) -> tuple[float, float, float]:

@@ -64,3 +64,31 @@ def reference_solution(project: str) -> Path:
     if not path.is_file():
         raise FileNotFoundError(f"no reference solution for {project} at {path}")
     return path
+
+
+def _grade_one(job: tuple) -> tuple[float, dict]:
+    """One seed of a serial project's reference, in a worker process (see grade_seeds)."""
+    from rhino_gym.grading.inprocess import grade_in_process
+    from rhino_gym.grading.report import load_submission
+
+    project, path, seed, measure = job
+    kept: dict = {}
+
+    def keep(device, context):
+        if measure is not None:
+            kept.update(measure(device, context))
+
+    return grade_in_process(project, load_submission(path), seed, keep=keep).score, kept
+
+
+def grade_seeds(project: str, path: Path, seeds, measure=None) -> dict[int, tuple[float, dict]]:
+    """A reference's grade on many seeds, two processes at a time (the suite runs on two
+    cores, one test at a time): {seed: (score, what `measure(device, context)` returned)}.
+    `measure` must be a module-level function (it crosses to the workers)."""
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    seeds = list(seeds)
+    with ProcessPoolExecutor(max_workers=max(1, min(2, os.cpu_count() or 1))) as pool:
+        results = pool.map(_grade_one, [(project, str(path), seed, measure) for seed in seeds])
+        return dict(zip(seeds, results))

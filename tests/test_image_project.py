@@ -179,7 +179,7 @@ def test_hostile_answers_are_feedback_not_a_crash(tmp_path, name):
     if name == "shapes.py":
         assert "more than 200" in text and "list of rows" in text
     if name == "sly.py":
-        assert "are not blocks" in text and "have no blob of yours" in text
+        assert "blobs for its" in text and "none is matched" in text  # a cloud earns nothing
     if name == "half_right.py":
         assert "whole numbers" in text and "list of dicts" in text
 
@@ -332,3 +332,13 @@ def test_any_json_answer_is_graded_without_a_crash(label_answer, blobs_answer, m
     report = checker.check(Answers, 5)
     assert [t.name for t in report.tests] == [name for name, _ in checker.RUBRIC]
     assert 0 <= report.score <= 10 and all(t.output for t in report.tests)
+
+
+def test_a_cloud_of_blobs_round_each_block_earns_no_centroids(tmp_path):
+    """A reviewer's attack: copies 0.6 px apart round each (wrong) centroid once let the
+    nearest copy match, turning 0 of 16 centroids into 16 of 16."""
+    report = checker.check(load_submission(with_tail(tmp_path, "image_blob_cloud.tail.py")), 3)
+    tests = {t.name: t for t in report.tests}
+    assert tests[checker.CENTROIDS].score == 0
+    assert tests[checker.WHERE].score == 0 and "none of them used" in tests[checker.WHERE].output
+    assert "none is matched" in tests[checker.FOUND].output

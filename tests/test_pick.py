@@ -14,6 +14,7 @@ import pytest
 from rhino_gym.datafile import DataFileError
 from rhino_gym.envs.pick import PickTask, yaw_error
 from rhino_gym.grading.inprocess import grade_in_process
+from conftest import grade_seeds
 from rhino_gym.projects.pick import checker
 from rhino_gym.serial import SimDevice
 from rhino_gym.serial.inprocess import DeviceLine
@@ -300,29 +301,29 @@ def test_yaw_error_wraps_with_the_blocks_symmetry():
 
 
 # -- PICK --------------------------------------------------------------------------------------------
-def test_pick_reference_scores_full_marks_on_50_seeds(reference):
+def _cycle_and_speeds(device, context) -> dict:
+    """What the 50-seed test checks of a run besides its score (runs in a worker)."""
+    rig, task = device.rig, device.task
+    _, _, _, speeds = checker.tip_speeds(rig)
+    tips = np.array(rig.record.tips)
+    span = round(checker.WINDOW / rig.servo_period)
+    true = np.linalg.norm(tips[span:, 1:] - tips[:-span, 1:], axis=1) / checker.WINDOW
+    return {"cycle": task.fill_times[-1], "speed_gap": float(np.abs(speeds - true[:len(speeds)]).max())}
+
+
+def test_pick_reference_scores_full_marks_on_50_seeds():
     """The reference through the in-process grader (the sandboxed one runs it at seed 11 in
     test_grader.py); the tip speeds from the encoder counts agree with the true tip's."""
-    scores, cycles = {}, []
-
-    def keep(device, context):
-        rig, task = device.rig, device.task
-        cycles.append(task.fill_times[-1])
-        if len(cycles) == 1:
-            _, _, _, speeds = checker.tip_speeds(rig)
-            tips = np.array(rig.record.tips)
-            span = round(checker.WINDOW / rig.servo_period)
-            true = np.linalg.norm(tips[span:, 1:] - tips[:-span, 1:], axis=1) / checker.WINDOW
-            assert np.abs(speeds - true[:len(speeds)]).max() < 0.6
-
-    for seed in range(50):
-        scores[seed] = grade_in_process("pick", reference, seed, keep=keep).score
-    assert all(score == 10 for score in scores.values()), scores
-    assert max(cycles) < checker.CYCLE_FULL
+    results = grade_seeds("pick", REPO / "projects/pick/reference/solution.py", range(50),
+                          _cycle_and_speeds)
+    assert all(score == 10 for score, _ in results.values()), {s: r[0] for s, r in results.items()}
+    assert max(kept["cycle"] for _, kept in results.values()) < checker.CYCLE_FULL
+    assert max(kept["speed_gap"] for _, kept in results.values()) < 0.6
 
 
 @pytest.mark.parametrize("tail,test,needle", [
     ("pick_releases_high.tail.py", checker.DROPS, "fell"),
+    ("pick_drops_from_1_5_cm.tail.py", checker.DROPS, "fell"),
     ("pick_no_speed_variation.tail.py", checker.SLOW, "Approach the pick and place points slowly"),
     ("pick_hits_chute.tail.py", checker.COLLISIONS, "chute"),
 ])

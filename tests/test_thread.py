@@ -129,8 +129,10 @@ def test_the_tracker_counts_only_crossings_inside_the_hole_in_order():
     assert tracker.next == 0 and tracker.problem is None
     tracker.update(0.2, np.array([21.5, 0.0, 11.0]), set())  # back up outside: nothing
     tracker.update(0.25, np.array([20.3, 0.0, 11.0]), set())
-    tracker.update(0.3, np.array([20.3, 0.0, 9.0]), set())
-    assert tracker.threaded == [0.3] and tracker.problem is None
+    tracker.update(0.3, np.array([20.3, 0.0, 9.0]), set())  # in through the hole, 1 cm: not yet
+    assert tracker.threaded == [] and tracker.problem is None
+    tracker.update(0.35, np.array([20.3, 0.0, 6.5]), set())  # 3.5 cm through
+    assert tracker.threaded == [0.35] and tracker.problem is None
     tracker.update(0.4, np.array([20.3, 0.0, 11.0]), set())  # the retract is no wrong-way pass
     assert tracker.problem is None
     tracker.update(0.5, np.array([0.0, 20.0, 9.0]), {(1, "rod")})
@@ -138,8 +140,17 @@ def test_the_tracker_counts_only_crossings_inside_the_hole_in_order():
     assert "rod touched opening 2" in tracker.problem
     skipped = thread.ThreadTracker(openings)
     skipped.update(0.0, np.array([0.0, 20.0, 11.0]), set())
-    skipped.update(0.1, np.array([0.0, 20.0, 9.0]), set())
+    skipped.update(0.1, np.array([0.0, 20.0, 6.0]), set())
     assert skipped.next == 0 and "opening 2 threaded before opening 1" in skipped.problem
+    poke = thread.ThreadTracker(openings)  # a reviewer's attack: in 0.15 cm and out again
+    for t, z in ((0.0, 11.0), (0.1, 9.85), (0.2, 11.0)):
+        poke.update(t, np.array([20.0, 0.0, z]), set())
+    assert poke.threaded == [] and poke.problem is None
+    crooked = thread.ThreadTracker(openings)  # the tip along the axis, the rod 30 degrees off it
+    tilted = np.array([math.sin(math.radians(30)), 0.0, -math.cos(math.radians(30))])
+    for t, z in ((0.0, 11.0), (0.1, 9.0), (0.2, 6.0)):
+        crooked.update(t, np.array([20.0, 0.0, z]), set(), tilted)
+    assert crooked.threaded == []
     backwards = thread.ThreadTracker(openings)
     backwards.update(0.0, np.array([20.0, 0.0, 9.0]), set())
     backwards.update(0.1, np.array([20.0, 0.0, 11.0]), set())
@@ -215,6 +226,14 @@ def test_a_skipped_opening_leaves_the_next_out_of_order_and_is_told(tmp_path):
     assert "before opening 2" in tests[checker.ORDER].output
     assert tests[checker.TIME].score == 0
     assert tests[checker.CLEAR].score == pytest.approx(1.0)  # credit for the one threaded
+
+
+def test_poking_the_tip_into_each_hole_and_backing_out_threads_nothing(tmp_path):
+    """A reviewer's attack: 0.15 cm past each frame's mid-plane and back, with joint moves,
+    once scored 9/10; a thread now needs the tip 3 cm through with the rod along the axis."""
+    report = grade_in_process("thread", with_tail(tmp_path, "thread_pokes.tail.py"), 1)
+    tests = {t.name: t for t in report.tests}
+    assert tests[checker.ORDER].score == 0 and report.score <= 1
 
 
 def test_a_thread_program_that_does_nothing_scores_nothing():

@@ -5,7 +5,6 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
-import time
 import warnings
 from pathlib import Path
 
@@ -20,6 +19,7 @@ from rhino_gym.envs.vpick import (
 )
 from rhino_gym.grading.grader import grade
 from rhino_gym.grading.inprocess import grade_in_process
+from conftest import grade_seeds
 from rhino_gym.projects.vpick import checker
 from rhino_gym.robots import load_robot
 from rhino_gym.serial import SimDevice
@@ -232,12 +232,8 @@ def test_the_job_names_the_envs_block_and_target_and_hides_the_layout(make_env):
 
 
 def test_reference_scores_full_marks_on_50_seeds():
-    program = module_of(REFERENCE, "vpick_reference")
-    start = time.perf_counter()
-    scores = {seed: grade_in_process("vpick", program, seed).score for seed in range(50)}
-    elapsed = time.perf_counter() - start
+    scores = {seed: score for seed, (score, _) in grade_seeds("vpick", REFERENCE, range(50)).items()}
     assert all(score == 10 for score in scores.values()), scores
-    assert elapsed < 90, f"50 seeds took {elapsed:.0f} s"
 
 
 def test_uncalibrated_camera_misses_and_is_told_to_calibrate(tmp_path):
@@ -283,3 +279,13 @@ def test_starter_and_an_idle_program_score_zero(tmp_path):
     report = grade_in_process("vpick", Idle, 0)
     assert report.score == 0
     assert "never left its place" in report.tests[0].output
+
+
+def test_pushing_the_block_onto_the_target_is_not_placing_it(tmp_path):
+    """A reviewer's attack: slide the named block there with the closed fingers, never lift it;
+    it once scored 5 (the placement and a clean run)."""
+    program = module_of(with_tail(tmp_path, "vpick_pushes.tail.py"), "vpick_pushes")
+    report = grade_in_process("vpick", program, 11)
+    placed = next(t for t in report.tests if t.name == checker.PLACED)
+    assert placed.score == 0 and "never lifted" in placed.output
+    assert report.score <= 1

@@ -35,6 +35,8 @@ POINTS = dict(RUBRIC)
 LABEL_IMAGES = 6  # each labelled at both connectivities
 AREA_RELATIVE, AREA_PIXELS = 0.05, 2.0  # an area may be this far off the reference's
 MATCH_PIXELS = 3.0  # a blob is a block's when its centroid is this close to the reference's
+SPARE_BLOBS = 1  # blobs beyond the blocks (the robot's base, say) before none is matched: a
+# cloud of guesses round each block would otherwise let the nearest one match
 CENTROID_PIXELS = 0.5
 ANGLE_DEGREES = 1.5  # image angles, elongated blocks only (a square has no principal axis)
 POSITION_CM = 0.2  # the block's centre on the table (the chapter's target)
@@ -273,6 +275,7 @@ class Seeing:
     why: str  # why blobs is None
     matched: list[int | None] = field(default_factory=list)
     swapped: bool = False
+    crowded: bool = False  # more blobs than blocks: none is matched (a cloud of guesses would be)
 
     def blob_of(self, k: int) -> Blob | None:
         j = self.matched[k] if self.matched else None
@@ -287,6 +290,8 @@ def see(call: Caller, picture: Picture) -> Seeing:
     if blobs is None:
         return Seeing(picture, None, why)
     truth = np.array([b.centroid for b in picture.blocks]).reshape(-1, 2)
+    if len(blobs) > len(truth) + SPARE_BLOBS:  # a cloud of guesses would let the nearest one match
+        return Seeing(picture, blobs, "", [None] * len(truth), False, crowded=True)
     matched, swapped = match(truth, blobs)
     return Seeing(picture, blobs, "", matched, swapped)
 
@@ -309,7 +314,11 @@ def check_found(seeings: list[Seeing], report: Report) -> None:
         problems = []
         found = [k for k in range(len(picture.blocks)) if seeing.blob_of(k) is not None]
         extra = [j for j in range(len(blobs)) if j not in seeing.matched]
-        if len(found) < len(picture.blocks):
+        if seeing.crowded:
+            problems.append(f"{len(blobs)} blobs for its {len(picture.blocks)} blocks: with more "
+                            f"than {SPARE_BLOBS} blob too many none is matched to a block (one blob "
+                            "a block)")
+        elif len(found) < len(picture.blocks):
             problems.append(f"{len(picture.blocks) - len(found)} of its {len(picture.blocks)} "
                             "blocks have no blob of yours at their centroid")
         if extra:
@@ -398,6 +407,10 @@ def calibration_pairs(call: Caller, found: Material) -> tuple[list, list, list[s
         blobs, why = parse_blobs(answer) if not error else (None, f"blobs raised:\n{error}")
         if blobs is None:
             notes.append(f"calibration picture {number}: {why}")
+            continue
+        if len(blobs) > len(marks.pixels) + SPARE_BLOBS:  # a cloud would let the checker pick for you
+            notes.append(f"calibration picture {number}: {len(blobs)} blobs for its "
+                         f"{len(marks.pixels)} marks: none of them used (one blob a mark).")
             continue
         matched, _ = match(marks.pixels, blobs)
         for k, j in enumerate(matched):

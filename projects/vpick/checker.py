@@ -73,6 +73,10 @@ def _placed(task: VPickTask, report: Report, others: dict[str, float]) -> None:
     fraction = 1.0 if miss <= PLACE_TOLERANCE else 0.5 if miss <= HALF_TOLERANCE else 0.0
     text = (f"The {name} ended {miss:.2f} cm from the target {target} (full credit within "
             f"{PLACE_TOLERANCE:g} cm, half within {HALF_TOLERANCE:g} cm).")
+    if not task.lifted and fraction > 0:  # pushed or slid there: the job is pick and place
+        report.add(PLACED, 0.0, POINTS[PLACED], text + f" But it was never lifted between both "
+                   "fingers: pushing it there is not picking and placing it.")
+        return
     moved = float(np.linalg.norm(_state(task, name).position[:2] - task.start[name][:2]))
     wrong = max(others.items(), key=lambda item: item[1], default=None)
     if moved < DISTURBED and wrong is not None and wrong[1] >= DISTURBED:
