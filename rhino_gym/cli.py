@@ -251,10 +251,11 @@ def main(argv: list[str] | None = None) -> int:
                    help="home: HOME homing the arm (a GIF); pick: PICK from the feeder (a GIF); "
                         "thread: THREAD through the openings (a GIF); torque: the chapter 7 "
                         "controllers (plots and a GIF)")
-    d.add_argument("--seed", type=int, default=7)
+    d.add_argument("--seed", type=int, default=None,
+                   help="the layout (default 7 for home, 0 for pick and thread: the docs' GIFs)")
     d.add_argument("--out", type=Path, default=None,
                    help="the GIF (default out/WHICH_demo.gif) or folder (torque, default out/torque)")
-    d.add_argument("--every", type=int, default=4, help="keep a frame every N steps")
+    d.add_argument("--every", type=int, default=4, help="home: keep a frame every N steps")
     d.add_argument("--quiet", action="store_true", help="do not print the status line")
     g = sub.add_parser("grade", help="grade a submission; writes Gradescope's results.json")
     g.add_argument("project", help="one of: " + ", ".join(project_names()))
@@ -337,10 +338,12 @@ def main(argv: list[str] | None = None) -> int:
             from importlib import import_module
 
             module = import_module(f"rhino_gym.demo_{args.which}")
-            path = module.main(args.out or Path(f"out/{args.which}_demo.gif"), seed=args.seed)
+            path = module.main(args.out or Path(f"out/{args.which}_demo.gif"),
+                               seed=0 if args.seed is None else args.seed)
             print(f"wrote {Path(path).resolve()}")
             return 0 if Path(path).exists() else 1
-        path = demo(args.seed, args.out or Path("out/home_demo.gif"), args.every, args.quiet)
+        path = demo(7 if args.seed is None else args.seed, args.out or Path("out/home_demo.gif"),
+                    args.every, args.quiet)
         return 0 if path.exists() else 1
     return 2
 

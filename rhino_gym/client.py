@@ -261,8 +261,9 @@ class RhinoClient:
     def picture(self):
         """The overhead camera image as a numpy array (height x width, uint8).
 
-        It is ~19 KB, so on a realtime line it takes as long as the bytes take at
-        `baud` (11 bits each: about 22 s at 9600): the read's timeout is that time,
+        It is ~19 KB at 160 x 120 (77 KB at the vision workcell's 320 x 240), so on a
+        realtime line it takes as long as the bytes take at `baud` (11 bits each: about
+        22 s at 9600 for 160 x 120, 88 s for 320 x 240): the read's timeout is that time,
         worked out from the `~PGM nbytes` header, plus the client's own timeout.
         """
         import numpy as np

@@ -82,7 +82,7 @@ def run(seed: int = 0) -> tuple[list[np.ndarray], object]:
         device.close()
 
 
-def main(out_path: str | Path = "docs/thread_demo.gif", seed: int = 0) -> Path:
+def main(out_path: str | Path = "out/thread_demo.gif", seed: int = 0) -> Path:
     """Write the GIF of the reference threading `seed`'s board; returns its path."""
     frames, task = run(seed)
     path = save_gif(frames, out_path, fps=FPS)
