@@ -61,6 +61,22 @@ def one_core() -> int | None:
     return cpu
 
 
+def time_frames(world, tiny_frames: int, fast_frames: int) -> tuple[float, float, float, float]:
+    """One layout: (TinyRenderer seconds, fast seconds, thresholded agreement, exact agreement)
+    over the given numbers of frames of each."""
+    tiny_time = fast_time = 0.0
+    for _ in range(tiny_frames):
+        start = time.perf_counter()
+        tiny = world.overhead_image("tiny")
+        tiny_time += time.perf_counter() - start
+    for _ in range(fast_frames):
+        start = time.perf_counter()
+        fast = world.overhead_image("fast")
+        fast_time += time.perf_counter() - start
+    return (tiny_time, fast_time, float(((tiny < THRESHOLD) == (fast < THRESHOLD)).mean()),
+            float((tiny == fast).mean()))
+
+
 def random_layout(world: World, rng: np.random.Generator) -> None:
     blocks = tuple(replace(b, position=(rng.uniform(-8.0, 68.0), rng.uniform(-42.0, 42.0)),
                            yaw=rng.uniform(-math.pi, math.pi)) for b in world.workcell.blocks)
@@ -113,23 +129,17 @@ def scene_figures(env_id: str, seeds: int, layouts: int, fast_frames: int,
             rng = np.random.default_rng(seed)
             for _ in range(layouts):
                 scene_layout(env, rng)
-                for _ in range(tiny_frames):
-                    start = time.perf_counter()
-                    tiny = world.overhead_image("tiny")
-                    tiny_time += time.perf_counter() - start
-                for _ in range(fast_frames):
-                    start = time.perf_counter()
-                    fast = world.overhead_image("fast")
-                    fast_time += time.perf_counter() - start
-                agreement.append(float(((tiny < THRESHOLD) == (fast < THRESHOLD)).mean()))
-                exact.append(float((tiny == fast).mean()))
+                tiny_s, fast_s, agrees, same = time_frames(world, tiny_frames, fast_frames)
+                tiny_time, fast_time = tiny_time + tiny_s, fast_time + fast_s
+                agreement.append(agrees)
+                exact.append(same)
         drawn = world.fast_camera.summary()
     finally:
         env.close()
     frames = seeds * layouts
     fast_fps = frames * fast_frames / fast_time
     tiny_fps = frames * tiny_frames / tiny_time
-    pixels = int(tiny.size)
+    pixels = world.workcell.camera.width * world.workcell.camera.height
     return {
         "env": env_id, "seeds": seeds, "layouts_per_seed": layouts, "drawn": drawn,
         "fast": {"frames": frames * fast_frames, "frames_per_second": fast_fps,
@@ -188,16 +198,10 @@ def run(layouts: int = 200, fast_frames: int = 20, tiny_frames: int = 2, seed: i
         agreement, exact = [], []
         for _ in range(layouts):
             random_layout(world, rng)
-            for _ in range(tiny_frames):
-                start = time.perf_counter()
-                tiny = world.overhead_image("tiny")
-                tiny_time += time.perf_counter() - start
-            for _ in range(fast_frames):
-                start = time.perf_counter()
-                fast = world.overhead_image("fast")
-                fast_time += time.perf_counter() - start
-            agreement.append(float(((tiny < THRESHOLD) == (fast < THRESHOLD)).mean()))
-            exact.append(float((tiny == fast).mean()))
+            tiny_s, fast_s, agrees, same = time_frames(world, tiny_frames, fast_frames)
+            tiny_time, fast_time = tiny_time + tiny_s, fast_time + fast_s
+            agreement.append(agrees)
+            exact.append(same)
         if picture_path is not None:
             picture(world, picture_path)
     finally:

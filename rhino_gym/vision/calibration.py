@@ -57,6 +57,19 @@ def _flatness(points: np.ndarray) -> np.ndarray:
     return s / s[0] if s[0] > 0 else s
 
 
+def _dlt_system(x: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """The DLT's 2N x 3k equations for a map m (3 x k) with uv ~ m x, x homogeneous (N, k):
+    rows u (m3 . x) - m1 . x = 0 and v (m3 . x) - m2 . x = 0. The projection matrix (k = 4)
+    and the homography (k = 3) are the same system."""
+    n, k = x.shape
+    a = np.zeros((2 * n, 3 * k))
+    a[0::2, 0:k] = x
+    a[0::2, 2 * k:] = -uv[:, :1] * x
+    a[1::2, k:2 * k] = x
+    a[1::2, 2 * k:] = -uv[:, 1:2] * x
+    return a
+
+
 def _null_vector(a: np.ndarray, what: str) -> np.ndarray:
     """The unit vector x minimising |a x|, refusing when it is not unique."""
     _, s, vt = np.linalg.svd(a)
@@ -94,13 +107,7 @@ def projection_dlt(world: np.ndarray, pixels: np.ndarray) -> np.ndarray:
     tw, tp = _normaliser(world), _normaliser(pixels)
     x = _homogeneous(world) @ tw.T
     uv = _homogeneous(pixels) @ tp.T
-    n = len(world)
-    a = np.zeros((2 * n, 12))
-    a[0::2, 0:4] = x
-    a[0::2, 8:12] = -uv[:, :1] * x
-    a[1::2, 4:8] = x
-    a[1::2, 8:12] = -uv[:, 1:2] * x
-    p = _null_vector(a, "projection matrix").reshape(3, 4)
+    p = _null_vector(_dlt_system(x, uv), "projection matrix").reshape(3, 4)
     p = np.linalg.inv(tp) @ p @ tw
     p /= np.linalg.norm(p)
     return -p if np.linalg.det(p[:, :3]) < 0 else p
@@ -170,13 +177,7 @@ def fit_homography(source: np.ndarray, target: np.ndarray) -> Homography:
     ts, tt = _normaliser(source), _normaliser(target)
     x = _homogeneous(source) @ ts.T
     y = _homogeneous(target) @ tt.T
-    n = len(source)
-    a = np.zeros((2 * n, 9))
-    a[0::2, 0:3] = x
-    a[0::2, 6:9] = -y[:, :1] * x
-    a[1::2, 3:6] = x
-    a[1::2, 6:9] = -y[:, 1:2] * x
-    h = _null_vector(a, "homography").reshape(3, 3)
+    h = _null_vector(_dlt_system(x, y), "homography").reshape(3, 3)
     h = np.linalg.inv(tt) @ h @ ts
     return Homography(h / np.linalg.norm(h))
 
