@@ -9,7 +9,12 @@ Action: `action_mode="text"` (default) takes a string of controller commands
 separated by CR (LF and CRLF work too), run in order at the start of the step;
 the empty string just waits. `action_mode="counts"` takes a Box of six numbers
 in [-1, 1] for channels F, E, D, C, B, A (for learning agents): a = 1 moves a
-motor as far as it travels in one control period at full speed.
+motor as far as it travels in one control period at full speed. Counts and
+tool actions are bounded by the error counters: a move is cut so that no
+channel's counter holds more than one control period's travel at full speed,
+so a motor that cannot follow (at a limit, blocked, gripping) never piles up
+counts. The channel orders of every action and observation are in one table
+in docs/envs.md.
 `action_mode="tool"` takes a Box of six numbers in [-1, 1]: the tool tip's
 velocity, the tool's pitch and roll rates and the gripper, made into counts by
 resolved-motion rate control (rhino_gym.envs.tool_action).
@@ -17,7 +22,15 @@ resolved-motion rate control (rhino_gym.envs.tool_action).
 Observation: `obs_mode="controller"` gives only what a program on the serial
 line sees, the reply bytes of this step's commands as a string;
 `obs_mode="state"` gives a numeric Dict (encoder, error, switches, inputs,
-stalled, thermal, gripper, task); `obs_mode="pixels"` adds to that Dict
+stalled, thermal, gripper, task), in the controller's units, or with
+`normalize=True` each key divided by a scale of the robot or the task so
+every value lies in [-1, 1] (rhino_gym.envs.observation); `obs_mode="goal"`
+(on tasks with a goal) gives panda-gym's and Gymnasium-Robotics' Dict of
+`observation` (the normalized state in one vector), `achieved_goal` and
+`desired_goal` (points over the arm's reach, rhino_gym.envs.goal) with a
+vectorised `compute_reward(achieved_goal, desired_goal, info)` that is the
+step's reward, so SB3's HerReplayBuffer works unchanged; `reward_type` is
+"sparse" there unless given. `obs_mode="pixels"` adds to the state Dict
 "image", the overhead camera's grey picture as uint8 height x width x 1
 (channel last, as SB3's CnnPolicy and MultiInputPolicy take images), drawn by
 the fast renderer (World.overhead_image(renderer="fast")) so that looking
@@ -44,7 +57,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from rhino_gym.controller import split_commands
+from rhino_gym.controller import CHANNELS, split_commands
+from rhino_gym.envs.goal import goal_reached, goal_reward, length_scale
+from rhino_gym.envs.observation import StateObservation
 from rhino_gym.envs.task import Task
 from rhino_gym.envs.tool_action import ToolAction
 from rhino_gym.render import draw_status
@@ -58,7 +73,7 @@ REPLY_CHARSET = "".join(chr(c) for c in range(32, 128))
 COUNTS_CHANNELS = "FEDCBA"
 MAX_COMMAND_LENGTH = 512
 ACTION_MODES = ("text", "counts", "tool")
-OBS_MODES = ("controller", "state", "pixels")
+OBS_MODES = ("controller", "state", "pixels", "goal")
 
 __all__ = ["RhinoEnv", "Layout", "StepRecord", "COUNTS_CHANNELS", "MAX_COMMAND_LENGTH"]
 
@@ -86,7 +101,7 @@ class RhinoEnv(gym.Env):
     def __init__(self, obs_mode: str = "controller", action_mode: str = "text",
                  render_mode: str | None = None, control_period: float = 0.05,
                  robot: str | RobotSpec = "rhino_xr3", workcell: str | WorkcellSpec = "default",
-                 **task_options: Any) -> None:
+                 normalize: bool = False, **task_options: Any) -> None:
         if obs_mode not in OBS_MODES:
             raise ValueError(f"obs_mode must be one of {', '.join(map(repr, OBS_MODES))}, "
                              f"got {obs_mode!r}")
@@ -107,9 +122,23 @@ class RhinoEnv(gym.Env):
                              f"({period:.6f} s, the robot file's servo.rate of "
                              f"{self.rig.robot.servo.rate:g} Hz), got {control_period}")
         self.control_period = control_period
+        if obs_mode == "goal":
+            if not self.task_class.goal_points:
+                self.rig.close()
+                raise ValueError(f"{type(self).__name__} has no goal, so no obs_mode='goal'; "
+                                 f"use obs_mode='state' (normalize=True scales it for a network)")
+            task_options.setdefault("reward_type", "sparse")
         self.task = self.task_class(self.rig, **task_options)
+        self.normalize = normalize or obs_mode == "goal"
+        if obs_mode == "goal":
+            self.compute_reward = self._compute_reward
+            self.compute_terminated = self._compute_terminated
+            self.compute_truncated = self._compute_truncated
+        self._state = StateObservation(self.rig, self.task, self.normalize)
+        self._goal_scale = length_scale(self.rig.robot) if obs_mode == "goal" else 1.0
         self.robot, self.workcell = self.rig.robot, self.rig.workcell
         self._counts_per_step = self._full_speed_counts(control_period)
+        self._counter_caps = {c: int(round(n)) for c, n in zip(COUNTS_CHANNELS, self._counts_per_step)}
         self._tool = ToolAction(self.robot, control_period,
                                 self._counts_per_step[COUNTS_CHANNELS.index("A")])
         self.action_space = {
@@ -118,7 +147,7 @@ class RhinoEnv(gym.Env):
             "tool": self._tool.space,
         }[action_mode]
         self.observation_space = (spaces.Text(MAX_COMMAND_LENGTH, min_length=0, charset=REPLY_CHARSET)
-                                  if obs_mode == "controller" else self._state_space())
+                                  if obs_mode == "controller" else self._observation_space())
         self._record = StepRecord()
         self._step_events: list = []
 
@@ -174,15 +203,39 @@ class RhinoEnv(gym.Env):
         self.task.observe(self._step_events)
         success = self.task.is_success()
         failure = self.task.failure()
-        reward = self.task.reward(success)
         info = self._info(success=success, failure=failure)
+        observation = self._observation()
+        if self.obs_mode == "goal":
+            reward = float(self._compute_reward(observation["achieved_goal"],
+                                               observation["desired_goal"], info))
+        else:
+            reward = self.task.reward(success)
         if self.render_mode == "human":
             self.render()
-        return self._observation(), reward, bool(success or failure), False, info
+        return observation, reward, bool(success or failure), False, info
+
+    # -- goals (obs_mode="goal") -------------------------------------------------------------
+    # Bound as compute_reward, compute_terminated and compute_truncated in goal mode only:
+    # SB3 and Gymnasium take any env with a compute_reward for a goal env.
+    def _compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
+        """The step reward for any achieved and desired goals, batched over leading dimensions
+        (HER relabels with it): the task's `reward_type`, distances in cm."""
+        return goal_reward(achieved_goal, desired_goal, self._goal_scale,
+                           self.task.goal_threshold, self.task.reward_type)
+
+    def _compute_terminated(self, achieved_goal, desired_goal, info) -> np.ndarray:
+        """Whether every goal point is within the task's threshold (batched). The step's own
+        `terminated` is the task's whole success test (which may ask more: a block at rest,
+        the arm clear) or a failure."""
+        return goal_reached(achieved_goal, desired_goal, self._goal_scale, self.task.goal_threshold)
+
+    def _compute_truncated(self, achieved_goal, desired_goal, info) -> np.ndarray:
+        """Never from the goals: the registered TimeLimit truncates."""
+        return np.zeros(np.shape(achieved_goal)[:-1], dtype=bool)
 
     def _action_text(self, action) -> str:
         if self.action_mode == "tool":
-            return self._tool.commands(action, self.rig.home_offsets())
+            return self._moves(self._tool.counts(action, self.rig.home_offsets()))
         if self.action_mode == "counts":
             values = np.asarray(action, dtype=float)
             if values.shape != (len(COUNTS_CHANNELS),):
@@ -193,50 +246,49 @@ class RhinoEnv(gym.Env):
                 bad = int(np.flatnonzero(~finite)[0])
                 raise ValueError(f"counts action for channel {COUNTS_CHANNELS[bad]} is {values[bad]}: "
                                  f"each of {', '.join(COUNTS_CHANNELS)} must be a finite number in [-1, 1]")
-            scaled = np.clip(values, -1.0, 1.0) * self._counts_per_step
-            return "\r".join(f"{c}{n:+d}" for c, n in zip(COUNTS_CHANNELS, np.round(scaled).astype(int))
-                              if n)
+            scaled = np.round(np.clip(values, -1.0, 1.0) * self._counts_per_step).astype(int)
+            return self._moves(dict(zip(COUNTS_CHANNELS, scaled.tolist())))
         if isinstance(action, bytes):
             return action.decode("latin-1")
         if not isinstance(action, str):
             raise TypeError(f"action must be a str of controller commands, got {type(action).__name__}")
         return action
 
+    def _moves(self, counts: dict[str, int]) -> str:
+        """Relative moves, each cut so its error counter holds at most one control period's
+        travel at full speed: the motor keeps up, or the move waits (never piles up)."""
+        errors = self.rig.controller.errors()
+        moves = []
+        for channel, wanted in counts.items():
+            error, cap = errors[CHANNELS.index(channel)], self._counter_caps[channel]
+            move = max(0, min(wanted, cap - error)) if wanted > 0 else min(0, max(wanted, -cap - error))
+            if move:
+                moves.append(f"{channel}{move:+d}")
+        return "\r".join(moves)
+
     # -- observations and info ---------------------------------------------------------------
-    def _state_space(self) -> spaces.Dict:
-        box = lambda low, high: spaces.Box(low, high, (8,), np.float32)  # noqa: E731
-        travel = self.robot.gripper.travel if self.robot.gripper else 0.0
-        image = {}
+    def _observation_space(self) -> spaces.Dict:
+        if self.obs_mode == "goal":
+            goal = spaces.Box(-1.0, 1.0, (3 * self.task.goal_points,), np.float32)
+            return spaces.Dict({"observation": self._state.flat_space(),
+                                "achieved_goal": goal, "desired_goal": goal})
+        space = self._state.space()
         if self.obs_mode == "pixels":  # the size the camera really has (a task may move it)
             camera = self.rig.world.workcell.camera
-            image["image"] = spaces.Box(0, 255, (camera.height, camera.width, 1), np.uint8)
-        return spaces.Dict({
-            "encoder": box(-1e6, 1e6),
-            "error": box(-128, 127),
-            "switches": box(0, 1),
-            "inputs": box(0, 1),
-            "stalled": box(0, 1),
-            "thermal": box(0, 1),
-            "gripper": spaces.Box(-0.5, travel + 0.5, (1,), np.float32),
-            "task": self.task.feature_space(),
-            **image,
-        })
+            space["image"] = spaces.Box(0, 255, (camera.height, camera.width, 1), np.uint8)
+        return space
+
+    def _goal(self, points: np.ndarray) -> np.ndarray:
+        return np.clip(np.asarray(points, np.float64) / self._goal_scale, -1.0, 1.0).astype(np.float32)
 
     def _observation(self):
         if self.obs_mode == "controller":
             return self._record.replies.decode("latin-1")
-        c = self.rig.controller
-        f32 = lambda values: np.asarray(values, dtype=np.float32)  # noqa: E731
-        observation = {
-            "encoder": f32(self.rig.encoder_counts()),
-            "error": f32(c.errors()),
-            "switches": f32(c.switch_bits()),
-            "inputs": f32(c.inputs),
-            "stalled": f32(c.stalled()),
-            "thermal": f32(c.thermal()),
-            "gripper": f32([self.rig.world.finger_closure()]),
-            "task": self.task.features().astype(np.float32),
-        }
+        if self.obs_mode == "goal":
+            return {"observation": self._state.flat(),
+                    "achieved_goal": self._goal(self.task.achieved_goal()),
+                    "desired_goal": self._goal(self.task.desired_goal())}
+        observation = self._state.values()
         if self.obs_mode == "pixels":
             observation["image"] = self.rig.world.overhead_image(renderer="fast")[..., None]
         return observation

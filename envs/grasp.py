@@ -44,6 +44,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
+from rhino_gym.envs.goal import length_scale
 from rhino_gym.envs.task import Task
 from rhino_gym.kinematics import inverse_kinematics, tool_pose
 from rhino_gym.sim import Layout
@@ -102,6 +103,11 @@ class GraspTask(Task):
         block = next(b for b in world.block_states() if b.name == self.target_block)
         tip = world.tool_pose()[:3, 3]
         return np.array([*(block.position - tip), world.finger_closure()], np.float32)
+
+    def feature_scale(self) -> np.ndarray:
+        """The block's offset from the tip over the arm's reach, the closure over the travel."""
+        reach, grip = length_scale(self.rig.robot), self.rig.robot.gripper
+        return np.array([reach] * 3 + [grip.travel if grip else 1.0])
 
     def block_held(self) -> bool:
         """Both fingers touch the block."""

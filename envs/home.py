@@ -73,6 +73,10 @@ class HomeTask(Task):
     def features(self) -> np.ndarray:
         return np.array([self.rig.time], np.float32)
 
+    def feature_scale(self) -> float:
+        """The clock over the registered episode (1200 steps of 0.05 s)."""
+        return 60.0
+
     def home_offsets(self) -> list[int]:
         """True counts from hard home of each arm motor (F, E, D, C, B): ground truth."""
         counts = self.rig.home_offsets()

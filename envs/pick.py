@@ -32,6 +32,13 @@ a tool-tip velocity (docs/envs.md).
 yaw (3 x 4: cm and rad), whether each target is filled (3), the tool tip (3,
 cm) and whether a block is held between both fingers (1).
 
+`obs_mode="goal"`: `observation` (the normalized state in one vector, less
+the features that depend on the desired goal),
+`achieved_goal` (the centres of the first three blocks in the feeder's queue; desired: the three targets' centres, in order; points over the arm's reach) and
+`desired_goal`; `compute_reward` is the step reward, sparse by default, with a
+threshold of 0.75 cm each (docs/envs.md). `normalize=True` scales the state Dict to
+[-1, 1].
+
 ## Rewards
 `reward_type="dense"` (default): +1 when a target is first filled, -1 for each
 drop, +10 on success, -0.001 a step otherwise. `"sparse"`: 0 on success, -1
@@ -58,7 +65,9 @@ loads "pick" (so the serial line and the grader, which make the default
 workcell, get the feeder too).
 
 ## Version History
-* v0: initial release.
+* v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
+  and tool actions bounded by the error counters, before the first published
+  release (0.1.0).
 """
 from __future__ import annotations
 
@@ -71,6 +80,7 @@ import pybullet as p
 from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
+from rhino_gym.envs.goal import length_scale
 from rhino_gym.envs.task import Task
 from rhino_gym.kinematics import Status, inverse_kinematics_batch
 from rhino_gym.sim import Layout, Rig
@@ -195,6 +205,9 @@ class Watch:
 
 class PickTask(Task):
     """Three blocks from the feeder to the targets, in order; drops and collisions watched."""
+
+    goal_points = 3  # each target's block centre (Pick has three targets)
+    goal_threshold = POSITION_TOL
 
     def __init__(self, rig: Rig, arrangement: str | None = None,
                  reward_type: str = "dense") -> None:
@@ -398,6 +411,24 @@ class PickTask(Task):
         held = 1.0 if self.held_block() else 0.0
         return np.concatenate([self.feeder.pick_centre, np.ravel(targets), self.filled(),
                                self.rig.world.tool_pose()[:3, 3], [held]]).astype(np.float32)
+
+    def feature_scale(self) -> np.ndarray:
+        """cm over the arm's reach; the yaws (rad) over pi; the flags as they are."""
+        reach = length_scale(self.rig.robot)
+        target = [reach, reach, reach, math.pi]
+        return np.array([reach] * 3 + target * self.goal_points + [1.0] * self.goal_points
+                        + [reach] * 3 + [1.0])
+
+    def goal_free_features(self) -> list[int]:
+        return [0, 1, 2, 18, 19, 20, 21]  # the pick centre, the tool tip, held (not targets, filled)
+
+    def achieved_goal(self) -> np.ndarray:
+        """The centres of the first blocks in the queue, one per target: the feeder presents
+        them in that order, so the k-th block picked is the k-th in the queue."""
+        return np.concatenate([self._poses[name][0] for name in self.blocks[:self.goal_points]])
+
+    def desired_goal(self) -> np.ndarray:
+        return np.ravel([t[:3] for t in self.targets]).astype(float)
 
     def is_success(self) -> bool:
         return bool(self.targets) and all(self.filled()) and self.arm_clear()

@@ -20,6 +20,13 @@ a tool-tip velocity (docs/envs.md).
 (cm/s), the tool tip, reference minus tip (cm) and the fraction of the path
 covered.
 
+`obs_mode="goal"`: `observation` (the normalized state in one vector, less
+the features that depend on the desired goal),
+`achieved_goal` (the tool tip; desired: the reference point; points over the arm's reach) and
+`desired_goal`; `compute_reward` is the step reward, sparse by default, with a
+threshold of 0.5 cm (docs/envs.md). `normalize=True` scales the state Dict to
+[-1, 1].
+
 ## Rewards
 `reward_type="dense"` (default): minus the distance from the tip to the
 reference point in cm / 10 each step, +10 on success. `"sparse"`: 0 on
@@ -39,7 +46,9 @@ the reference point. Truncated after 300 steps (15 s).
 either by seed), `reward_type`; and RhinoEnv's arguments.
 
 ## Version History
-* v0: initial release.
+* v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
+  and tool actions bounded by the error counters, before the first published
+  release (0.1.0).
 """
 from __future__ import annotations
 
@@ -49,6 +58,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
+from rhino_gym.envs.goal import length_scale
 from rhino_gym.envs.task import Task
 from rhino_gym.kinematics import inverse_kinematics_batch, Status
 from rhino_gym.sim import Layout, Rig
@@ -146,6 +156,9 @@ class ProgressTracker:
 class RateTask(Task):
     """Trace a hidden line or circle at a constant tool-tip speed."""
 
+    goal_points = 1  # the tool tip, wanted at the reference point moving along the path
+    goal_threshold = TRACK_TOLERANCE
+
     def __init__(self, rig: Rig, speed: float = 5.0, path_kind: str | None = None,
                  reward_type: str = "dense") -> None:
         if not (np.isfinite(speed) and 0.5 <= speed <= 20.0):
@@ -186,6 +199,20 @@ class RateTask(Task):
         velocity = self.path.tangent(s) * (self.speed if s < self.path.length else 0.0)
         return np.concatenate([reference, velocity, tip, reference - tip,
                                [self.tracker.progress / self.path.length]]).astype(np.float32)
+
+    def feature_scale(self) -> np.ndarray:
+        """Points over the arm's reach, the reference velocity over twice the speed, progress 1."""
+        reach = length_scale(self.rig.robot)
+        return np.array([reach] * 3 + [2.0 * self.speed] * 3 + [reach] * 6 + [1.0])
+
+    def goal_free_features(self) -> list[int]:
+        return [6, 7, 8, 12]  # the tool tip and progress (not the reference, its velocity)
+
+    def achieved_goal(self) -> np.ndarray:
+        return self.tip().copy()
+
+    def desired_goal(self) -> np.ndarray:
+        return np.asarray(self.reference(), dtype=float)
 
     def is_success(self) -> bool:
         return self.tracker.complete and self.tracker.max_deviation <= TRACK_TOLERANCE

@@ -14,6 +14,13 @@ As every RhinoEnv: `Text(512)` of CR-separated controller commands, or with
 the RhinoEnv Dict, whose `task` entry is `Box(-200, 200, (9,))`: the goal
 position, the tool-tip position and their difference (cm).
 
+`obs_mode="goal"`: `observation` (the normalized state in one vector, less
+the features that depend on the desired goal),
+`achieved_goal` (the tool tip; desired: the goal position; points over the arm's reach) and
+`desired_goal`; `compute_reward` is the step reward, sparse by default, with a
+threshold of 0.5 cm (docs/envs.md). `normalize=True` scales the state Dict to
+[-1, 1].
+
 ## Rewards
 `reward_type="dense"` (default): minus the distance in cm / 10 each step, +10
 on success. `reward_type="sparse"`: 0 on success, -1 otherwise.
@@ -32,7 +39,9 @@ Truncated after 400 steps (20 s).
 `render_mode`, `control_period`, `robot`, `workcell`.
 
 ## Version History
-* v0: initial release.
+* v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
+  and tool actions bounded by the error counters, before the first published
+  release (0.1.0).
 """
 from __future__ import annotations
 
@@ -55,11 +64,19 @@ GOAL_SPREAD = 0.5  # fraction of each motor's range about home the goals are dra
 class ReachTask(Task):
     """Reach a goal tool position from hard home."""
 
-    def __init__(self, rig: Rig, reward_type: str = "dense") -> None:
+    goal_points = 1  # the tool tip
+    goal_threshold = SUCCESS_DISTANCE
+
+    def __init__(self, rig: Rig, reward_type: str = "dense",
+                 distance_threshold: float = SUCCESS_DISTANCE) -> None:
         if reward_type not in ("dense", "sparse"):
             raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
+        if not 0.0 < float(distance_threshold) <= 10.0:
+            raise ValueError(f"distance_threshold is in cm, more than 0 and at most 10, "
+                             f"got {distance_threshold!r}")
         super().__init__(rig)
         self.reward_type = reward_type
+        self.goal_threshold = float(distance_threshold)
         self.goal_w = np.zeros(6)
 
     def layout(self, rng: np.random.Generator) -> Layout:
@@ -83,8 +100,17 @@ class ReachTask(Task):
         """Tool tip to goal position, cm."""
         return float(np.linalg.norm(self.rig.world.tool_pose()[:3, 3] - self.goal_w[:3]))
 
+    def goal_free_features(self) -> list[int]:
+        return [3, 4, 5]  # the tool tip
+
+    def achieved_goal(self) -> np.ndarray:
+        return self.rig.world.tool_pose()[:3, 3].copy()
+
+    def desired_goal(self) -> np.ndarray:
+        return self.goal_w[:3].copy()
+
     def is_success(self) -> bool:
-        return self.distance() <= SUCCESS_DISTANCE
+        return self.distance() <= self.goal_threshold
 
     def reward(self, success: bool) -> float:
         if self.reward_type == "sparse":

@@ -126,6 +126,10 @@ class StiffTask(Task):
     def features(self) -> np.ndarray:
         return np.array([self.magnitude, float(self.force_on), *self.offset()], np.float32)
 
+    def feature_scale(self) -> np.ndarray:
+        """The force over twice its magnitude, the flag as it is, the tip's offset over 5 cm."""
+        return np.array([2.0 * max(self.magnitude, 1.0), 1.0, 5.0, 5.0, 5.0])
+
     def is_success(self) -> bool:
         time = self.rig.time
         return (self._held_since is not None and time - self.onset >= MIN_FORCE_TIME - 1e-9

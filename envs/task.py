@@ -14,11 +14,21 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.controller import Event
+from rhino_gym.envs.goal import length_scale
 from rhino_gym.sim import Layout, Rig
 
 
 class Task:
-    """The free workcell: the arm at hard home, no goal. Projects subclass it."""
+    """The free workcell: the arm at hard home, no goal. Projects subclass it.
+
+    A task with a goal (for `obs_mode="goal"`) sets `goal_points` (how many 3-D
+    points its goal has) and `goal_threshold` (cm: each point this near its
+    place reaches the goal) and answers `achieved_goal` and `desired_goal`.
+    """
+
+    goal_points = 0
+    goal_threshold = 0.0  # cm
+    reward_type = "dense"
 
     def __init__(self, rig: Rig) -> None:
         self.rig = rig
@@ -39,6 +49,25 @@ class Task:
     def features(self) -> np.ndarray:
         """The task's own numbers in the state observation."""
         return np.zeros(0, np.float32)
+
+    def feature_scale(self) -> np.ndarray | float:
+        """What each feature is divided by for `normalize=True` (one number or one each):
+        by default the arm's reach, for features that are lengths in cm."""
+        return length_scale(self.rig.robot)
+
+    def goal_free_features(self) -> list[int]:
+        """Which features stay in goal mode's `observation`: those that do not depend on the
+        desired goal. HER puts other goals in `desired_goal`; a feature computed from the
+        episode's own goal would tell the network a different one."""
+        return []
+
+    def achieved_goal(self) -> np.ndarray:
+        """cm: where the goal's points are now (goal_points x 3, flat)."""
+        raise NotImplementedError(f"{type(self).__name__} has no goal")
+
+    def desired_goal(self) -> np.ndarray:
+        """cm: where the goal's points should be (goal_points x 3, flat)."""
+        raise NotImplementedError(f"{type(self).__name__} has no goal")
 
     def reward(self, success: bool) -> float:
         """This step's reward; `success` is this step's is_success(), computed once."""

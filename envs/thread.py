@@ -39,6 +39,13 @@ axis and how far it is short of `DEPTH` cm past that opening's plane (both 0
 once all are threaded), the fraction threaded, and 1 once anything touched a
 frame.
 
+`obs_mode="goal"`: `observation` (the normalized state in one vector, less
+the features that depend on the desired goal),
+`achieved_goal` (the rod's tip; desired: `DEPTH` (4 cm) past the next opening's plane on its axis; points over the arm's reach) and
+`desired_goal`; `compute_reward` is the step reward, sparse by default, with a
+threshold of 1 cm (docs/envs.md). `normalize=True` scales the state Dict to
+[-1, 1].
+
 ## Rewards
 `reward_type="dense"` (default): minus (the rod tip's distance from the next
 opening's axis + how far it is short of `DEPTH` cm past its plane + the rod's
@@ -62,7 +69,9 @@ order, or on going through one against its axis. Truncated after 1200 steps
 `openings` (1 to 4, default 3), `reward_type`; and RhinoEnv's arguments.
 
 ## Version History
-* v0: initial release.
+* v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
+  and tool actions bounded by the error counters, before the first published
+  release (0.1.0).
 """
 from __future__ import annotations
 
@@ -76,6 +85,7 @@ from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
 from rhino_gym.envs.rate import LIMIT_MARGIN, MIN_RADIUS, MIN_SIN_ELBOW
+from rhino_gym.envs.goal import length_scale
 from rhino_gym.envs.task import Task
 from rhino_gym.kinematics import Status, inverse_kinematics_batch, link_frames, tool_pose
 from rhino_gym.robots import RobotSpec
@@ -527,6 +537,9 @@ def rod_tip(client: int, rod: int, rod_length: float = ROD_LENGTH) -> tuple[np.n
 class ThreadTask(Task):
     """Thread the held rod through the board's openings in order, touching nothing."""
 
+    goal_points = 1  # the rod's tip, wanted DEPTH past the next opening's plane on its axis
+    goal_threshold = DEPTH - PASS_DEPTH  # cm: within it the tip is PASS_DEPTH through
+
     def __init__(self, rig: Rig, openings: int = 3, reward_type: str = "dense") -> None:
         if not (isinstance(openings, (int, np.integer)) and 1 <= openings <= 4):
             raise ValueError(f"openings must be a whole number from 1 to 4, got {openings!r}")
@@ -604,6 +617,25 @@ class ThreadTask(Task):
         poses = [value for opening in self.board.openings for value in (*opening.centre, *opening.axis)]
         return np.array([*poses, *tip, *axis, lateral, short, self.tracker.next / self.count,
                          1.0 if self.tracker.touches else 0.0], dtype=np.float32)
+
+    def feature_scale(self) -> np.ndarray:
+        """Centres, tip and guidance lengths over the arm's reach; unit axes and flags as they are."""
+        reach = length_scale(self.rig.robot)
+        per_opening = [reach] * 3 + [1.0] * 3
+        return np.array(per_opening * self.count + [reach] * 3 + [1.0] * 3 + [reach, reach, 1.0, 1.0])
+
+    def goal_free_features(self) -> list[int]:
+        """The frames, the rod and progress; not the guidance toward the next opening."""
+        n = 6 * self.count
+        return [*range(n + 6), n + 8, n + 9]
+
+    def achieved_goal(self) -> np.ndarray:
+        return self.rod_pose()[0].copy()
+
+    def desired_goal(self) -> np.ndarray:
+        """DEPTH past the next opening's plane on its axis (the last opening's once all are)."""
+        opening = self.board.openings[min(self.tracker.next, self.count - 1)]
+        return np.asarray(opening.c + DEPTH * opening.a, dtype=float)
 
     def is_success(self) -> bool:
         return self.tracker.complete and self.tracker.problem is None

@@ -9,7 +9,8 @@ control period, closing). Each step the joint angles come from the encoders
 (rhino_gym.kinematics.RateController: damped least squares near
 singularities, every motor within its speed) gives each motor's counts for
 the control period, fractions carried to the next step, and they are sent as
-relative moves, as a program on the serial line would. This is panda-gym's
+relative moves, as a program on the serial line would (RhinoEnv bounds them so no
+error counter piles up when a motor cannot follow). This is panda-gym's
 `ee` control for the Rhino.
 """
 from __future__ import annotations
@@ -17,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
+from rhino_gym.controller import CHANNELS
 from rhino_gym.kinematics import RateController, counts_to_joint
 from rhino_gym.robots import RobotSpec
 
@@ -40,8 +42,8 @@ class ToolAction:
         self.controller.reset()
         self._gripper_carry = 0.0
 
-    def commands(self, action, counts_from_home: list[int]) -> str:
-        """The moves for one control period (CR-separated), from the arm's encoder counts."""
+    def counts(self, action, counts_from_home: list[int]) -> dict[str, int]:
+        """Each channel's counts for one control period, from the arm's encoder counts (A..H)."""
         values = np.asarray(action, dtype=float)
         if values.shape != (len(TOOL_AXES),):
             raise ValueError(f"a tool action is {len(TOOL_AXES)} numbers ({', '.join(TOOL_AXES)}), "
@@ -53,14 +55,13 @@ class ToolAction:
                              f"{', '.join(TOOL_AXES)} must be a finite number in [-1, 1]")
         values = np.clip(values, -1.0, 1.0)
         channels = [m.channel for m in self.robot.motors]
-        q = counts_to_joint(np.array([counts_from_home["ABCDEFGH".index(c)] for c in channels]),
+        q = counts_to_joint(np.array([counts_from_home[CHANNELS.index(c)] for c in channels]),
                             self.robot)
         counts = self.controller.step(q, values[:3] * TOOL_SPEED, values[3:5] * APPROACH_RATE)
-        moves = [f"{c}{int(n):+d}" for c, n in zip(channels, counts) if n]
+        moves = {c: int(n) for c, n in zip(channels, counts)}
         if self.gripper_channel is not None:
             exact = values[5] * self.gripper_counts + self._gripper_carry
             grip = int(np.round(exact))
             self._gripper_carry = exact - grip
-            if grip:
-                moves.append(f"{self.gripper_channel}{grip:+d}")
-        return "\r".join(moves)
+            moves[self.gripper_channel] = grip
+        return moves

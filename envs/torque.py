@@ -14,7 +14,11 @@ and stay there) or `track` (follow a quintic from the start to a goal in
 
 ## Observation Space
 `Box((11,))`: q (rad), q' (rad/s), the reference q_d, q_d' and q_d'' now
-(rad, rad/s, rad/s^2; a setpoint has zero rates), and the time (s).
+(rad, rad/s, rad/s^2; a setpoint has zero rates), and the time (s). With
+`normalize=True`, `Box(-1, 1, (11,))`: angles over pi, rates over 20 rad/s,
+accelerations over 200 rad/s^2, the time over `episode_time`, clipped to
+the box (a regulating or tracking arm stays inside it; random torques can
+spin the arm past pi, which then reads 1).
 
 ## Rewards
 Minus the squared error norm |q - q_d|^2 (rad^2) minus 0.01 |q' - q_d'|^2
@@ -34,10 +38,12 @@ Regulate: terminated on success, |q - q_d| < 0.01 rad on both joints with
 ## Arguments
 `task`: "regulate", "track" or None (drawn from the seed); `control_period`
 (default 0.005 s, whole physics steps of 1 ms); `duration` of the quintic
-(default 1.5 s); `episode_time`; `normalize_actions`; `render_mode`.
+(default 1.5 s); `episode_time`; `normalize_actions`; `normalize` (the
+observation in [-1, 1]); `render_mode`.
 
 ## Version History
-* v0: initial release.
+* v0: initial release; `normalize=True` added before the first published
+  release (0.1.0).
 """
 from __future__ import annotations
 
@@ -68,7 +74,7 @@ class TorqueEnv(gym.Env):
     def __init__(self, task: str | None = None, control_period: float = 0.005,
                  duration: float = 1.5, episode_time: float = 3.0,
                  normalize_actions: bool = True, render_mode: str | None = None,
-                 robot: str = "planar2") -> None:
+                 robot: str = "planar2", normalize: bool = False) -> None:
         if task not in (None, "regulate", "track"):
             raise ValueError(f"task must be 'regulate', 'track' or None, got {task!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -90,7 +96,11 @@ class TorqueEnv(gym.Env):
                         + [600.0] * 2 + [episode_time + 1.0], np.float32)
         low = -high
         low[-1] = 0.0
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.normalize = normalize
+        self._scale = np.array([math.pi] * 2 + [20.0] * 2 + [math.pi] * 2 + [20.0] * 2
+                               + [200.0] * 2 + [episode_time], np.float32)
+        self.observation_space = (spaces.Box(-1.0, 1.0, (11,), np.float32) if normalize
+                                  else spaces.Box(low, high, dtype=np.float32))
         self.task = "regulate"
         self.reference: Polynomial | None = None
         self.goal = np.zeros(2)
@@ -126,7 +136,10 @@ class TorqueEnv(gym.Env):
     def _observation(self) -> np.ndarray:
         q, qd = self.arm.state()
         qd_ref = self.desired(self.arm.time)
-        return np.concatenate([q, qd, *qd_ref, [self.arm.time]]).astype(np.float32)
+        values = np.concatenate([q, qd, *qd_ref, [self.arm.time]]).astype(np.float32)
+        if self.normalize:
+            return np.clip(values / self._scale, -1.0, 1.0)
+        return values
 
     def step(self, action):
         if self.arm.client is None:

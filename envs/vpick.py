@@ -33,6 +33,13 @@ named (one-hot: bar, cube, small), the target (x, y) and the tool tip
 block's centre minus the tool tip and the goal point minus the block's
 centre (ground truth a vision program does without).
 
+`obs_mode="goal"`: `observation` (the normalized state in one vector, less
+the features that depend on the desired goal),
+`achieved_goal` (the named block's true centre; desired: the goal point; points over the arm's reach) and
+`desired_goal`; `compute_reward` is the step reward, sparse by default, with a
+threshold of 1 cm (docs/envs.md). `normalize=True` scales the state Dict to
+[-1, 1].
+
 ## Rewards
 `reward_type="dense"` (default): minus (the distance from the tool tip to the
 named block's centre + the distance from the block's centre to the goal
@@ -66,7 +73,9 @@ RhinoEnv's `obs_mode`, `action_mode`, `render_mode`, `control_period`,
 cube and small; the marks are added to it).
 
 ## Version History
-* v0: initial release.
+* v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
+  and tool actions bounded by the error counters, before the first published
+  release (0.1.0).
 """
 from __future__ import annotations
 
@@ -79,6 +88,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
+from rhino_gym.envs.goal import length_scale
 from rhino_gym.envs.task import Task
 from rhino_gym.kinematics import reachable
 from rhino_gym.robots import RobotSpec
@@ -264,6 +274,9 @@ def tilt_degrees(quaternion: np.ndarray, size: tuple[float, float, float]) -> fl
 class VPickTask(Task):
     """Pick the named block and put it on the target, the others left alone."""
 
+    goal_points = 1  # the named block's centre, wanted over the target at its resting height
+    goal_threshold = PLACE_TOLERANCE
+
     def __init__(self, rig: Rig, reward_type: str = "dense", block: str | None = None,
                  camera_jitter: bool = True, block_positions: bool = False) -> None:
         if reward_type not in ("dense", "sparse"):
@@ -363,6 +376,24 @@ class VPickTask(Task):
         state = self._named()
         top = float(state.position[2] + state.size[2] / 2)
         return not self.touching() and self.tip()[2] >= top + CLEAR
+
+    def feature_scale(self) -> np.ndarray:
+        """The one-hot as it is; lengths over the arm's reach."""
+        reach = length_scale(self.rig.robot)
+        return np.array([1.0] * len(PICKABLE) + [reach] * (self.feature_space().shape[0] - len(PICKABLE)))
+
+    def goal_free_features(self) -> list[int]:
+        """The named block and the tool tip (and the block's offset from the tip with
+        block_positions); not the target."""
+        return [0, 1, 2, 5, 6, 7] + ([8, 9, 10] if self.block_positions else [])
+
+    def achieved_goal(self) -> np.ndarray:
+        """The named block's true centre (as panda-gym's pick-and-place gives the object's):
+        goal mode is pick-and-place with the truth; the vision task is obs_mode="pixels"."""
+        return np.asarray(self._named().position, dtype=float)
+
+    def desired_goal(self) -> np.ndarray:
+        return self.goal.astype(float)
 
     def is_success(self) -> bool:
         return self.placed() and not self.disturbed() and self.clear()

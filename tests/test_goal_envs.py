@@ -1,0 +1,274 @@
+"""obs_mode="goal", normalize=True and the bounded counts action: what a learning agent relies on."""
+from __future__ import annotations
+
+import warnings
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import rhino_gym  # noqa: F401
+from rhino_gym.controller import CHANNELS
+from rhino_gym.envs.goal import goal_distances, goal_reward, length_scale
+from rhino_gym.registration import ENVS
+
+GOAL_ENVS = ["RhinoGym/Reach-v0", "RhinoGym/Pick-v0", "RhinoGym/Thread-v0", "RhinoGym/Rate-v0",
+             "RhinoGym/VPick-v0"]
+NO_GOAL_ENVS = ["RhinoGym/Grasp-v0", "RhinoGym/Home-v0", "RhinoGym/Manual-v0", "RhinoGym/Stiff-v0"]
+ARM_ENVS = [env_id for env_id in ENVS if env_id != "RhinoGym/Torque-v0"]
+
+
+@pytest.fixture
+def make():
+    made = []
+
+    def factory(env_id, **kwargs):
+        env = gymnasium.make(env_id, **kwargs)
+        made.append(env)
+        return env
+    yield factory
+    for env in made:
+        env.close()
+
+
+def rollout(env, seed, steps, rng_seed=0):
+    """(observations, rewards, infos) of `steps` random steps from a seeded reset."""
+    rng = np.random.default_rng(rng_seed)
+    observation, info = env.reset(seed=seed)
+    observations, rewards, infos = [observation], [], [info]
+    for _ in range(steps):
+        action = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+        observation, reward, terminated, truncated, info = env.step(action)
+        observations.append(observation)
+        rewards.append(reward)
+        infos.append(info)
+        if terminated or truncated:
+            break
+    return observations, rewards, infos
+
+
+@pytest.mark.parametrize("env_id", GOAL_ENVS)
+def test_goal_envs_pass_gymnasiums_and_sb3s_checkers(make, env_id):
+    env = make(env_id, obs_mode="goal", action_mode="tool")
+    space = env.observation_space
+    assert set(space.spaces) == {"observation", "achieved_goal", "desired_goal"}
+    assert space["achieved_goal"].shape == space["desired_goal"].shape
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check_env(env.unwrapped, skip_render_check=True)
+        sb3_check_env(env.unwrapped, warn=False)
+
+
+@pytest.mark.parametrize("env_id", GOAL_ENVS)
+@pytest.mark.parametrize("reward_type", ["sparse", "dense"])
+def test_compute_reward_batched_equals_every_step_reward(make, env_id, reward_type):
+    env = make(env_id, obs_mode="goal", action_mode="tool", reward_type=reward_type)
+    observations, rewards, infos = rollout(env, seed=3, steps=40)
+    achieved = np.stack([o["achieved_goal"] for o in observations[1:]])
+    desired = np.stack([o["desired_goal"] for o in observations[1:]])
+    batched = env.unwrapped.compute_reward(achieved, desired, np.array(infos[1:]))
+    assert batched.shape == (len(rewards),)
+    np.testing.assert_array_equal(batched, np.array(rewards, dtype=np.float32))
+    one = env.unwrapped.compute_reward(achieved[0], desired[0], infos[1])
+    assert float(one) == rewards[0]
+    for observation in observations:
+        assert env.observation_space.contains(observation)
+
+
+def test_the_goal_observation_says_nothing_of_the_desired_goal(make):
+    """HER relabels desired_goal; an observation carrying the episode's own goal would
+    contradict every relabelled one. Reach resets at hard home whatever the goal."""
+    env = make("RhinoGym/Reach-v0", obs_mode="goal", action_mode="tool")
+    first, _ = env.reset(seed=1)
+    second, _ = env.reset(seed=2)
+    assert not np.allclose(first["desired_goal"], second["desired_goal"])
+    np.testing.assert_array_equal(first["observation"], second["observation"])
+    for env_id in GOAL_ENVS[1:]:
+        task = make(env_id, obs_mode="goal", action_mode="tool").unwrapped.task
+        kept = task.goal_free_features()
+        assert len(kept) < task.feature_space().shape[0], env_id  # something goal-made is dropped
+
+
+def test_sparse_goal_reward_is_zero_at_the_goal_and_minus_one_elsewhere(make):
+    env = make("RhinoGym/Reach-v0", obs_mode="goal", action_mode="tool")
+    observation, _ = env.reset(seed=0)
+    desired = observation["desired_goal"]
+    compute = env.unwrapped.compute_reward
+    scale = length_scale(env.unwrapped.robot)
+    near = desired + np.array([0.4, 0.0, 0.0]) / scale  # 0.4 cm: inside Reach's 0.5 cm
+    far = desired + np.array([0.0, 0.6, 0.0]) / scale
+    rewards = compute(np.stack([desired, near, far]), np.stack([desired] * 3), {})
+    np.testing.assert_array_equal(rewards, [0.0, 0.0, -1.0])
+    terminated = env.unwrapped.compute_terminated(np.stack([near, far]), np.stack([desired] * 2), {})
+    np.testing.assert_array_equal(terminated, [True, False])
+
+
+def test_reach_goal_distance_is_the_tool_tip_to_the_goal_in_cm(make):
+    env = make("RhinoGym/Reach-v0", obs_mode="goal", action_mode="tool", reward_type="dense")
+    observation, info = env.reset(seed=5)
+    observation, reward, *_ , info = env.step(np.zeros(6, np.float32))
+    tip = env.unwrapped.rig.world.tool_pose()[:3, 3]
+    distance = np.linalg.norm(tip - info["goal_w"][:3])
+    assert reward == pytest.approx(-distance / 10.0, abs=1e-3)
+
+
+def test_pick_goal_is_each_queued_block_against_its_target(make):
+    env = make("RhinoGym/Pick-v0", obs_mode="goal", action_mode="tool")
+    observation, info = env.reset(seed=2)
+    scale = length_scale(env.unwrapped.robot)
+    desired = observation["desired_goal"].reshape(3, 3) * scale
+    np.testing.assert_allclose(desired, np.array(info["targets"])[:, :3], atol=1e-3)
+    achieved = observation["achieved_goal"].reshape(3, 3) * scale
+    assert np.linalg.norm(achieved[0] - np.array(info["pick_centre"])) < 0.5  # the front block
+
+
+def test_goal_reward_works_on_any_leading_shape_and_refuses_a_mismatch():
+    a = np.zeros((4, 5, 6))
+    d = np.ones((4, 5, 6)) * 0.01
+    assert goal_reward(a, d, 100.0, 2.0, "sparse").shape == (4, 5)
+    distances = goal_distances(a, d, 100.0)
+    assert distances.shape == (4, 5, 2)
+    np.testing.assert_allclose(distances, np.sqrt(3.0))
+    with pytest.raises(ValueError, match="same shape"):
+        goal_reward(np.zeros(3), np.zeros(6), 1.0, 1.0, "sparse")
+    with pytest.raises(ValueError, match="reward_type"):
+        goal_reward(np.zeros(3), np.zeros(3), 1.0, 1.0, "shaped")
+
+
+@pytest.mark.parametrize("env_id", NO_GOAL_ENVS)
+def test_an_env_without_a_goal_refuses_goal_mode_clearly(env_id):
+    with pytest.raises(ValueError, match="has no goal.*normalize=True"):
+        gymnasium.make(env_id, obs_mode="goal")
+
+
+def test_goal_mode_is_deterministic(make):
+    first = rollout(make("RhinoGym/Reach-v0", obs_mode="goal", action_mode="tool"), 11, 30)
+    second = rollout(make("RhinoGym/Reach-v0", obs_mode="goal", action_mode="tool"), 11, 30)
+    for a, b in zip(first[0], second[0]):
+        for key in a:
+            np.testing.assert_array_equal(a[key], b[key])
+    assert first[1] == second[1]
+
+
+@pytest.mark.parametrize("env_id", ARM_ENVS)
+def test_normalized_observations_stay_inside_their_bounds(make, env_id):
+    kwargs = {"obs_mode": "state", "action_mode": "counts", "normalize": True}
+    env = make(env_id, **kwargs)
+    for key, box in env.observation_space.spaces.items():
+        assert box.low.size == 0 or (box.low.min() >= -1.0 and box.high.max() <= 1.0), key
+    observations, _, _ = rollout(env, seed=1, steps=60)
+    for observation in observations:
+        assert env.observation_space.contains(observation)
+    if env_id == "RhinoGym/Reach-v0":  # a raw observation is far outside [-1, 1]; scaled it is not
+        raw = make(env_id, obs_mode="state", action_mode="counts")
+        raw_observation = rollout(raw, seed=1, steps=60)[0][-1]
+        assert np.abs(raw_observation["task"]).max() > 5.0
+        assert np.abs(observations[-1]["task"]).max() < 1.0
+
+
+def counters_of(env):
+    return np.array(env.unwrapped.rig.controller.errors())
+
+
+def sent_moves(commands):
+    """Counts per channel in one step's relative moves (`E+8`)."""
+    moves = dict.fromkeys(CHANNELS, 0)
+    for command in commands:
+        moves[command[0]] += int(command[1:])
+    return np.array([moves[c] for c in CHANNELS])
+
+
+@pytest.mark.parametrize("env_id", ["RhinoGym/Grasp-v0", "RhinoGym/Reach-v0"])
+@pytest.mark.parametrize("action_mode", ["counts", "tool"])
+@pytest.mark.parametrize("pattern", ["ones", "minus_ones", "random"])
+def test_counts_and_tool_actions_never_pile_up_an_error_counter(make, env_id, action_mode, pattern):
+    """Constant +-1 drives motors into their limits, the arm into the table (Grasp starts
+    0.6 cm above it) and the gripper shut on nothing or a block. No move is ever sent that
+    takes a counter past one control period's travel, the gripper's included (a move
+back toward a motor the world pushed is allowed: it relieves the counter); a counter
+    over that is the world pushing a motor back, and stays far from the 8-bit overflow."""
+    env = make(env_id, obs_mode="state", action_mode=action_mode)
+    env.reset(seed=0)
+    caps = env.unwrapped._counter_caps
+    bound = np.array([caps.get(c, 0) for c in CHANNELS])
+    rng = np.random.default_rng(4)
+    worst = np.zeros(len(CHANNELS))
+    for _ in range(150):
+        action = {"ones": np.ones(6), "minus_ones": -np.ones(6),
+                  "random": rng.uniform(-1, 1, 6)}[pattern].astype(np.float32)
+        before = counters_of(env)
+        _, _, terminated, truncated, info = env.step(action)
+        after_send = before + sent_moves(info["commands"])
+        moved = sent_moves(info["commands"]) != 0
+        within = np.abs(after_send) <= bound
+        relieving = np.abs(after_send) < np.abs(before)  # a move back toward a pushed motor
+        assert (within | relieving)[moved].all(), (info["commands"], before)
+        assert not info["protocol_errors"], info["protocol_errors"]
+        worst = np.maximum(worst, np.abs(counters_of(env)))
+        if terminated or truncated:
+            env.reset()
+    assert worst.max() < 64, dict(zip(CHANNELS, worst))
+    if env_id == "RhinoGym/Reach-v0":  # free space: nothing pushes back but a stop's settling
+        assert (worst <= bound + 1).all(), dict(zip(CHANNELS, worst))
+
+
+def test_a_bounded_counts_action_still_moves_at_full_speed(make):
+    """The bound cuts only what the motor cannot follow: a free motor still travels its
+    full speed's counts per step, so the action's scale is what the docs say."""
+    env = make("RhinoGym/Reach-v0", obs_mode="state", action_mode="counts")
+    env.reset(seed=0)
+    action = np.zeros(6, np.float32)
+    action[0] = 1.0  # channel F, the base
+    for _ in range(20):
+        observation, *_ = env.step(action)
+    per_step = env.unwrapped._counts_per_step[0]
+    moved = observation["encoder"][CHANNELS.index("F")]
+    assert moved >= 0.8 * 20 * per_step
+
+
+def test_torque_env_normalized_is_the_raw_observation_over_its_scales(make):
+    raw, scaled = make("RhinoGym/Torque-v0"), make("RhinoGym/Torque-v0", normalize=True)
+    a, _ = raw.reset(seed=2)
+    b, _ = scaled.reset(seed=2)
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        assert scaled.observation_space.contains(b)
+        expected = np.clip(a / scaled.unwrapped._scale, -1, 1)
+        np.testing.assert_allclose(b, expected, rtol=1e-6)
+        action = rng.uniform(-0.2, 0.2, 2).astype(np.float32)
+        a, *_ = raw.step(action)
+        b, *_ = scaled.step(action)
+
+
+def test_command_choice_drives_grasp_with_the_controllers_own_strings(make):
+    """A Discrete choice of command strings: close until the stall shows, then AX; what it
+    sends is in info["commands"], and the task's own success test passes."""
+    from rhino_gym.envs.wrappers import CommandChoice, GRASP_COMMANDS
+
+    env = CommandChoice(make("RhinoGym/Grasp-v0", obs_mode="state", normalize=True))
+    assert env.action_space.n == len(GRASP_COMMANDS)
+    observation, _ = env.reset(seed=3)
+    sent = []
+    for _ in range(200):
+        choice = GRASP_COMMANDS.index("AX" if observation["stalled"][0] else "A+5")
+        observation, reward, terminated, truncated, info = env.step(choice)
+        sent += info["commands"]
+        if terminated or truncated:
+            break
+    assert info["is_success"] and reward == 1.0
+    assert sent[-1] == "AX" and set(sent) == {"A+5", "AX"}
+    with pytest.raises(ValueError, match="choice 9"):
+        env.step(9)
+
+
+def test_command_choice_refuses_what_the_env_cannot_take(make):
+    from rhino_gym.envs.wrappers import CommandChoice
+
+    with pytest.raises(ValueError, match="action_mode='text'"):
+        CommandChoice(make("RhinoGym/Grasp-v0", action_mode="counts"))
+    with pytest.raises(ValueError, match="not a text action"):
+        CommandChoice(make("RhinoGym/Grasp-v0"), ["A+5", "A\x00"])
+    with pytest.raises(ValueError, match="at least one"):
+        CommandChoice(make("RhinoGym/Grasp-v0"), [])
