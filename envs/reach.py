@@ -31,11 +31,14 @@ motor's range about hard home; its tool tip at least 3 cm above the table and
 10 cm from the base axis.
 
 ## Episode End
-Terminated on success, the tool tip within 0.5 cm of the goal position.
+Terminated on success, the tool tip within `distance_threshold` (0.5 cm) of
+the goal position.
 Truncated after 400 steps (20 s).
 
 ## Arguments
-`reward_type`: "dense" or "sparse"; and RhinoEnv's `obs_mode`, `action_mode`,
+`reward_type`: "dense" or "sparse"; `distance_threshold` (cm, default 0.5, the
+lab's accuracy: success, and the goal threshold of `obs_mode="goal"`, as
+panda-gym's argument of that name); and RhinoEnv's `obs_mode`, `action_mode`,
 `render_mode`, `control_period`, `robot`, `workcell`.
 
 ## Version History

@@ -272,3 +272,15 @@ def test_command_choice_refuses_what_the_env_cannot_take(make):
         CommandChoice(make("RhinoGym/Grasp-v0"), ["A+5", "A\x00"])
     with pytest.raises(ValueError, match="at least one"):
         CommandChoice(make("RhinoGym/Grasp-v0"), [])
+
+
+def test_reachs_distance_threshold_sets_success_and_the_goal_reward(make):
+    env = make("RhinoGym/Reach-v0", obs_mode="goal", action_mode="tool", distance_threshold=3.0)
+    observation, _ = env.reset(seed=0)
+    scale = length_scale(env.unwrapped.robot)
+    desired = observation["desired_goal"]
+    two_cm = desired + np.array([0.0, 0.0, 2.0]) / scale
+    assert env.unwrapped.compute_reward(two_cm, desired, {}) == 0.0
+    for bad in (0.0, -1.0, 50.0):
+        with pytest.raises(ValueError, match="distance_threshold is in cm"):
+            gymnasium.make("RhinoGym/Reach-v0", distance_threshold=bad)
