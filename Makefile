@@ -4,8 +4,12 @@ PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-$(shell cat setup.cfg pyproject.toml | cksum | cut -d' ' -f1)
+# Ray RLlib pins an older gymnasium: its smoke test runs in a venv of its own.
+RAY_VENV ?= .venv-ray
+RAY_PY := $(RAY_VENV)/bin/python
+RAY_STAMP := $(RAY_VENV)/.installed-$(shell cat setup.cfg pyproject.toml | cksum | cut -d' ' -f1)
 
-.PHONY: demo test bench baseline venv clean
+.PHONY: demo test bench baseline venv ray-venv clean
 
 venv: $(STAMP)
 
@@ -16,11 +20,21 @@ $(STAMP): setup.cfg pyproject.toml
 	rm -f $(VENV)/.installed-*
 	touch $(STAMP)
 
+ray-venv: $(RAY_STAMP)
+
+$(RAY_STAMP): setup.cfg pyproject.toml
+	test -x $(RAY_PY) || $(PYTHON) -m venv $(RAY_VENV)
+	$(RAY_PY) -m pip install --quiet --upgrade pip
+	$(RAY_PY) -m pip install --quiet -e '.[ray]'
+	rm -f $(RAY_VENV)/.installed-*
+	touch $(RAY_STAMP)
+
 demo: $(STAMP)
 	$(PY) -m rhino_gym.cli demo
 
-test: $(STAMP)
+test: $(STAMP) $(RAY_STAMP)
 	$(PY) -m pytest -q -p no:cacheprovider
+	$(RAY_PY) -m pytest -q -p no:cacheprovider tests/test_ray.py
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[bench]'
@@ -40,8 +54,8 @@ bench: $(STAMP)
 	$(PY) benchmarks/thread.py --joint
 
 baseline: $(STAMP)
-	$(PY) -m pip install --quiet -e '.[rl]'
-	$(PY) baselines/train_ppo.py --env RhinoGym/Reach-v0
+	$(PY) -m pip install --quiet -e '.[rl,bench]'
+	$(PY) baselines/run.py --jobs 2
 
 clean:
-	rm -rf $(VENV) out build *.egg-info
+	rm -rf $(VENV) $(RAY_VENV) out build *.egg-info

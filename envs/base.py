@@ -17,7 +17,8 @@ counts. The channel orders of every action and observation are in one table
 in docs/envs.md.
 `action_mode="tool"` takes a Box of six numbers in [-1, 1]: the tool tip's
 velocity, the tool's pitch and roll rates and the gripper, made into counts by
-resolved-motion rate control (rhino_gym.envs.tool_action).
+resolved-motion rate control (rhino_gym.envs.tool_action); `tool_axes` keeps a
+subset, e.g. ("vx", "vy", "vz") with the rest held.
 
 Observation: `obs_mode="controller"` gives only what a program on the serial
 line sees, the reply bytes of this step's commands as a string;
@@ -51,6 +52,7 @@ from __future__ import annotations
 import os
 import sys
 from dataclasses import dataclass, field
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -61,7 +63,7 @@ from rhino_gym.controller import CHANNELS, split_commands
 from rhino_gym.envs.goal import goal_reached, goal_reward, length_scale
 from rhino_gym.envs.observation import StateObservation
 from rhino_gym.envs.task import Task
-from rhino_gym.envs.tool_action import ToolAction
+from rhino_gym.envs.tool_action import TOOL_AXES, ToolAction
 from rhino_gym.render import draw_status
 from rhino_gym.robots import RobotSpec
 from rhino_gym.sim import Layout, Rig
@@ -101,7 +103,8 @@ class RhinoEnv(gym.Env):
     def __init__(self, obs_mode: str = "controller", action_mode: str = "text",
                  render_mode: str | None = None, control_period: float = 0.05,
                  robot: str | RobotSpec = "rhino_xr3", workcell: str | WorkcellSpec = "default",
-                 normalize: bool = False, **task_options: Any) -> None:
+                 normalize: bool = False, tool_axes: Sequence[str] | None = None,
+                 **task_options: Any) -> None:
         if obs_mode not in OBS_MODES:
             raise ValueError(f"obs_mode must be one of {', '.join(map(repr, OBS_MODES))}, "
                              f"got {obs_mode!r}")
@@ -139,8 +142,16 @@ class RhinoEnv(gym.Env):
         self.robot, self.workcell = self.rig.robot, self.rig.workcell
         self._counts_per_step = self._full_speed_counts(control_period)
         self._counter_caps = {c: int(round(n)) for c, n in zip(COUNTS_CHANNELS, self._counts_per_step)}
-        self._tool = ToolAction(self.robot, control_period,
-                                self._counts_per_step[COUNTS_CHANNELS.index("A")])
+        if tool_axes is not None and action_mode != "tool":
+            self.rig.close()
+            raise ValueError(f"tool_axes is for action_mode='tool', not {action_mode!r}")
+        try:
+            self._tool = ToolAction(self.robot, control_period,
+                                    self._counts_per_step[COUNTS_CHANNELS.index("A")],
+                                    TOOL_AXES if tool_axes is None else tool_axes)
+        except ValueError:
+            self.rig.close()
+            raise
         self.action_space = {
             "text": spaces.Text(MAX_COMMAND_LENGTH, min_length=0, charset=COMMAND_CHARSET),
             "counts": spaces.Box(-1.0, 1.0, (len(COUNTS_CHANNELS),), np.float32),

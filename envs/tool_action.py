@@ -10,13 +10,17 @@ control period, closing). Each step the joint angles come from the encoders
 singularities, every motor within its speed) gives each motor's counts for
 the control period, fractions carried to the next step, and they are sent as
 relative moves, as a program on the serial line would (RhinoEnv bounds them so no
-error counter piles up when a motor cannot follow). This is panda-gym's
+error counter piles up when a motor cannot follow). `tool_axes` keeps a subset
+of the six (in this order): ("vx", "vy", "vz") is panda-gym's Reach with its
+gripper blocked, the tool's pitch and roll held and the gripper still. This is panda-gym's
 `ee` control for the Rhino.
 """
 from __future__ import annotations
 
 import numpy as np
 from gymnasium import spaces
+
+from collections.abc import Sequence
 
 from rhino_gym.controller import CHANNELS
 from rhino_gym.kinematics import RateController, counts_to_joint
@@ -30,13 +34,21 @@ TOOL_AXES = ("vx", "vy", "vz", "pitch", "roll", "gripper")
 class ToolAction:
     """Turns tool-velocity actions into controller commands for one env."""
 
-    def __init__(self, robot: RobotSpec, control_period: float, gripper_counts: float) -> None:
+    def __init__(self, robot: RobotSpec, control_period: float, gripper_counts: float,
+                 axes: Sequence[str] = TOOL_AXES) -> None:
+        axes = tuple(axes)
+        unknown = [a for a in axes if a not in TOOL_AXES]
+        if unknown or not axes or len(set(axes)) != len(axes):
+            raise ValueError(f"tool_axes must be distinct names from {', '.join(TOOL_AXES)}, "
+                             f"got {list(axes)}")
+        self.axes = tuple(a for a in TOOL_AXES if a in axes)  # always in TOOL_AXES's order
+        self._index = [TOOL_AXES.index(a) for a in self.axes]
         self.robot = robot
         self.controller = RateController(robot, period=control_period)
         self.gripper_counts = gripper_counts
         self.gripper_channel = robot.gripper.channel if robot.gripper else None
         self._gripper_carry = 0.0
-        self.space = spaces.Box(-1.0, 1.0, (len(TOOL_AXES),), np.float32)
+        self.space = spaces.Box(-1.0, 1.0, (len(self.axes),), np.float32)
 
     def reset(self) -> None:
         self.controller.reset()
@@ -44,16 +56,17 @@ class ToolAction:
 
     def counts(self, action, counts_from_home: list[int]) -> dict[str, int]:
         """Each channel's counts for one control period, from the arm's encoder counts (A..H)."""
-        values = np.asarray(action, dtype=float)
-        if values.shape != (len(TOOL_AXES),):
-            raise ValueError(f"a tool action is {len(TOOL_AXES)} numbers ({', '.join(TOOL_AXES)}), "
-                             f"got shape {values.shape}")
-        finite = np.isfinite(values)
+        given = np.asarray(action, dtype=float)
+        if given.shape != (len(self.axes),):
+            raise ValueError(f"a tool action is {len(self.axes)} numbers ({', '.join(self.axes)}), "
+                             f"got shape {given.shape}")
+        finite = np.isfinite(given)
         if not finite.all():
             bad = int(np.flatnonzero(~finite)[0])
-            raise ValueError(f"tool action {TOOL_AXES[bad]} is {values[bad]}: each of "
-                             f"{', '.join(TOOL_AXES)} must be a finite number in [-1, 1]")
-        values = np.clip(values, -1.0, 1.0)
+            raise ValueError(f"tool action {self.axes[bad]} is {given[bad]}: each of "
+                             f"{', '.join(self.axes)} must be a finite number in [-1, 1]")
+        values = np.zeros(len(TOOL_AXES))  # an axis left out is held: 0
+        values[self._index] = np.clip(given, -1.0, 1.0)
         channels = [m.channel for m in self.robot.motors]
         q = counts_to_joint(np.array([counts_from_home[CHANNELS.index(c)] for c in channels]),
                             self.robot)

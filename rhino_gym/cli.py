@@ -1,4 +1,4 @@
-"""The `rhino-gym` command line: demo, serve, grade, autograder, teach, workcell."""
+"""The `rhino-gym` command line: demo, serve, grade, autograder, teach, workcell, train, evaluate."""
 from __future__ import annotations
 
 import argparse
@@ -287,7 +287,38 @@ def main(argv: list[str] | None = None) -> int:
                    + ", ".join(sorted(p.stem for p in WORKCELL_DIR.glob("*.toml"))))
     w.add_argument("--out", type=Path, metavar="DIR",
                    help="where the pictures go (default out/workcell/NAME/)")
+    tr = sub.add_parser("train", help="train a stable-baselines3 agent with the YAML "
+                        "hyperparameters (rhino_gym/agents/hyperparams/ALGO.yml)")
+    tr.add_argument("env", help="an env id, e.g. RhinoGym/Reach-v0 (or panda-gym's PandaReach-v3)")
+    tr.add_argument("--algo", help="sac, tqc or ppo (default: the first of sac, ppo, tqc with "
+                    "hyperparameters for the env)")
+    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--timesteps", type=int, help="the budget (default: the YAML's n_timesteps)")
+    tr.add_argument("--out", type=Path, help="the run's folder (default out/train/ENV_ALGO/seedN)")
+    tr.add_argument("--eval-episodes", type=int, default=20, help="fresh seeds for the final "
+                    "evaluation (0: none)")
+    tr.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a YAML key "
+                    "(VALUE is YAML), e.g. --set learning_starts=100; repeatable")
+    tr.add_argument("--threads", type=int, help="torch threads (default: torch's)")
+    tr.add_argument("--device", default="cpu")
+    tr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ev = sub.add_parser("evaluate", help="a trained agent's success rate and return on fresh seeds")
+    ev.add_argument("model", help="the model.zip `rhino-gym train` wrote (or its folder)")
+    ev.add_argument("env", help="the env id it was trained on")
+    ev.add_argument("--episodes", type=int, default=20)
+    ev.add_argument("--seed", type=int, help="the first seed (default: the evaluation seeds, "
+                    "disjoint from training's)")
+    ev.add_argument("--gif", type=Path, help="film the first episode to this GIF")
+    ev.add_argument("--json", type=Path, help="also write the results to this JSON file")
+    ev.add_argument("--algo", help="the algorithm, if the model has no model.json beside it")
+    ev.add_argument("--stochastic", action="store_true", help="sample actions (default: "
+                    "deterministic)")
+    ev.add_argument("--device", default="cpu")
     args = parser.parse_args(argv)
+    if args.command in ("train", "evaluate"):
+        from rhino_gym.agents import commands
+
+        return getattr(commands, f"{args.command}_command")(args)
     if args.command == "workcell":
         return workcell(args.file, args.out)
     if args.command == "teach":

@@ -25,5 +25,6 @@ def save_gif(frames: Sequence[np.ndarray], path: str | Path, fps: int = 10) -> P
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    imageio.mimsave(path, list(frames), duration=1.0 / fps, loop=0)
+    # imageio's GIF writer (pillow) takes the frame duration in milliseconds
+    imageio.mimsave(path, list(frames), duration=1000.0 / fps, loop=0)
     return path

@@ -76,21 +76,13 @@ def test_serial_latency_benchmark_short_run(tmp_path):
     assert result["targets"]["pty"].keys() == {"p99_at_most_1ms", "at_least_5000_per_second"}
 
 
-def test_ppo_baseline_short_run_trains_saves_and_evaluates(tmp_path):
-    from stable_baselines3 import PPO
+def test_a_gif_plays_at_its_frame_rate(tmp_path):
+    """imageio's GIF writer takes milliseconds: 1 / fps seconds would store 0 ms frames."""
+    import numpy as np
+    from PIL import Image
 
-    spec = importlib.util.spec_from_file_location("train_ppo", REPO / "baselines" / "train_ppo.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    results, artefacts = tmp_path / "results", tmp_path / "out"
-    result = module.train("RhinoGym/Reach-v0", timesteps=256, out=results, max_steps=40,
-                          n_steps=128, eval_episodes=2, progress=False, artefacts=artefacts)
-    assert result["timesteps"] == 256 and 0.0 <= result["evaluation"]["success_rate"] <= 1.0
-    assert (results / "learning_curve.png").read_bytes()[:4] == b"\x89PNG"
-    assert sorted(p.name for p in results.iterdir()) == ["learning_curve.png", "results.json"]
-    model = PPO.load(artefacts / "model.zip")  # the model stays out of the results folder
-    env = module.make_env("RhinoGym/Reach-v0", 40)
-    obs, _ = env.reset(seed=0)
-    action, _ = model.predict(obs, deterministic=True)
-    assert env.action_space.contains(action)
-    env.close()
+    from rhino_gym.render import save_gif
+
+    frames = [np.full((8, 8, 3), value, np.uint8) for value in (0, 255, 0)]
+    with Image.open(save_gif(frames, tmp_path / "x.gif", fps=20)) as gif:
+        assert gif.n_frames == 3 and gif.info["duration"] == 50

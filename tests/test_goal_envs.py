@@ -284,3 +284,20 @@ def test_reachs_distance_threshold_sets_success_and_the_goal_reward(make):
     for bad in (0.0, -1.0, 50.0):
         with pytest.raises(ValueError, match="distance_threshold is in cm"):
             gymnasium.make("RhinoGym/Reach-v0", distance_threshold=bad)
+
+
+def test_tool_axes_keeps_a_subset_and_holds_the_rest(make):
+    """("vx", "vy", "vz") is panda-gym's Reach action: the pitch, roll and gripper held."""
+    env = make("RhinoGym/Reach-v0", obs_mode="goal", action_mode="tool", tool_axes=("vz", "vx", "vy"))
+    assert env.action_space.shape == (3,)
+    assert env.unwrapped._tool.axes == ("vx", "vy", "vz")  # always in TOOL_AXES's order
+    env.reset(seed=0)
+    for _ in range(10):
+        _, _, _, _, info = env.step(np.array([0.0, 0.0, 1.0], np.float32))
+    assert info["commands"] and all(command[0] != "A" for command in info["commands"])
+    with pytest.raises(ValueError, match="got shape"):
+        env.step(np.zeros(6, np.float32))
+    with pytest.raises(ValueError, match="distinct names"):
+        gymnasium.make("RhinoGym/Reach-v0", action_mode="tool", tool_axes=("vx", "vw"))
+    with pytest.raises(ValueError, match="for action_mode='tool'"):
+        gymnasium.make("RhinoGym/Reach-v0", action_mode="counts", tool_axes=("vx",))

@@ -23,6 +23,7 @@ LAYERS = {
     "rhino_gym.grading.report": 3, "rhino_gym.grading.project": 3,
     "rhino_gym.serial": 4, "rhino_gym.grading": 4, "rhino_gym.cli": 4, "rhino_gym.teach": 4,
     "rhino_gym.demo_torque": 4,
+    "rhino_gym.agents": 4,
     "rhino_gym": 4,
 }
 NAMES = {0: "data files", 1: "pure libraries", 2: "sim", 3: "tasks and projects",

@@ -83,4 +83,4 @@ def test_a_missing_file_is_refused(tmp_path):
 def test_the_command_is_listed_in_the_help(tmp_path):
     run = rhino_gym("--help", cwd=tmp_path)
     assert run.returncode == 0
-    assert ",workcell}" in run.stdout and "check a workcell file" in run.stdout
+    assert ",workcell," in run.stdout and "check a workcell file" in run.stdout
