@@ -53,6 +53,8 @@ from rhino_gym.benchmarking import write_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "vector_envs.json"
 ENV_KWARGS = {"obs_mode": "state", "action_mode": "tool"}
+BASELINE_REACH = {"obs_mode": "goal", "action_mode": "tool", "tool_axes": ("vx", "vy", "vz"),
+                  "control_period": 0.2, "distance_threshold": 1.0}
 TARGET_SPEEDUP = 1.7
 
 
@@ -83,8 +85,8 @@ class EnvThunk:
         return gymnasium.make(self.env_id, **self.kwargs)
 
 
-def time_plain(env_id: str, steps: int, warmup: int, seed: int) -> dict:
-    env = gymnasium.make(env_id, **ENV_KWARGS)
+def time_plain(env_id: str, steps: int, warmup: int, seed: int, kwargs: dict) -> dict:
+    env = gymnasium.make(env_id, **kwargs)
     env.reset(seed=seed)
     env.action_space.seed(seed)
     actions = [env.action_space.sample() for _ in range(warmup + steps)]
@@ -103,8 +105,9 @@ def time_plain(env_id: str, steps: int, warmup: int, seed: int) -> dict:
             "main_cpu_ms_per_vector_step": 1000 * cpu / steps}
 
 
-def _independent_worker(env_id: str, steps: int, warmup: int, seed: int, barrier, queue) -> None:
-    env = gymnasium.make(env_id, **ENV_KWARGS)
+def _independent_worker(env_id: str, steps: int, warmup: int, seed: int, kwargs: dict,
+                        barrier, queue) -> None:
+    env = gymnasium.make(env_id, **kwargs)
     env.reset(seed=seed)
     env.action_space.seed(seed)
     actions = [env.action_space.sample() for _ in range(warmup + steps)]
@@ -122,14 +125,15 @@ def _independent_worker(env_id: str, steps: int, warmup: int, seed: int, barrier
     env.close()
 
 
-def time_independent(env_id: str, num_envs: int, steps: int, warmup: int, seed: int) -> dict:
+def time_independent(env_id: str, num_envs: int, steps: int, warmup: int, seed: int,
+                     kwargs: dict) -> dict:
     import multiprocessing
 
     context = multiprocessing.get_context("forkserver")
     barrier, queue = context.Barrier(num_envs), context.Queue()
     per_process = steps // num_envs
     workers = [context.Process(target=_independent_worker,
-                               args=(env_id, per_process, warmup, seed + i, barrier, queue))
+                               args=(env_id, per_process, warmup, seed + i, kwargs, barrier, queue))
                for i in range(num_envs)]
     for worker in workers:
         worker.start()
@@ -141,9 +145,10 @@ def time_independent(env_id: str, num_envs: int, steps: int, warmup: int, seed: 
     return {"env_steps": done, "wall_seconds": wall, "steps_per_second": done / wall}
 
 
-def time_gymnasium_async(env_id: str, num_envs: int, steps: int, warmup: int, seed: int) -> dict:
+def time_gymnasium_async(env_id: str, num_envs: int, steps: int, warmup: int, seed: int,
+                         kwargs: dict) -> dict:
     envs = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="async",
-                              **ENV_KWARGS)
+                              **kwargs)
     try:
         envs.reset(seed=seed)
         envs.action_space.seed(seed)
@@ -165,10 +170,11 @@ def time_gymnasium_async(env_id: str, num_envs: int, steps: int, warmup: int, se
             "worker_cpu_ms_per_env_step": 1000 * workers_cpu / done}
 
 
-def time_sb3_subproc(env_id: str, num_envs: int, steps: int, warmup: int, seed: int) -> dict:
+def time_sb3_subproc(env_id: str, num_envs: int, steps: int, warmup: int, seed: int,
+                     kwargs: dict) -> dict:
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
-    envs = SubprocVecEnv([EnvThunk(env_id, ENV_KWARGS) for _ in range(num_envs)])
+    envs = SubprocVecEnv([EnvThunk(env_id, kwargs) for _ in range(num_envs)])
     try:
         envs.seed(seed)
         envs.reset()
@@ -227,15 +233,16 @@ def cpu_bound_speedup(per_n: dict) -> float:
     return 2 * wall(1) / wall(2)
 
 
-def measure_env(env_id: str, steps: int, warmup: int, repeats: int, seed: int) -> dict:
-    plain = fastest(lambda: time_plain(env_id, steps, warmup, seed), repeats)
+def measure_env(env_id: str, steps: int, warmup: int, repeats: int, seed: int,
+                kwargs: dict = ENV_KWARGS, label: str | None = None) -> dict:
+    plain = fastest(lambda: time_plain(env_id, steps, warmup, seed, kwargs), repeats)
     methods = {}
     for name, timer in (("independent_processes", time_independent),
                         ("gymnasium_async", time_gymnasium_async),
                         ("sb3_subproc", time_sb3_subproc)):
         per_n = {}
         for n in (1, 2):
-            per_n[str(n)] = fastest(lambda: timer(env_id, n, steps, warmup, seed), repeats)
+            per_n[str(n)] = fastest(lambda: timer(env_id, n, steps, warmup, seed, kwargs), repeats)
         speedup = per_n["2"]["steps_per_second"] / per_n["1"]["steps_per_second"]
         methods[name] = {
             "workers": per_n,
@@ -248,7 +255,7 @@ def measure_env(env_id: str, steps: int, warmup: int, repeats: int, seed: int) -
         }
         if "main_cpu_ms_per_vector_step" in per_n["1"]:
             methods[name]["cpu_bound_speedup_2_over_1"] = cpu_bound_speedup(per_n)
-    return {"env_id": env_id, "env_kwargs": ENV_KWARGS, "plain": plain,
+    return {"env_id": env_id, "label": label or env_id, "env_kwargs": kwargs, "plain": plain,
             "step_cost_ms": 1000 / plain["steps_per_second"], **methods}
 
 
@@ -257,7 +264,7 @@ METHODS = (("independent_processes", "independent procs"), ("gymnasium_async", "
 
 
 def print_table(figures: dict) -> None:
-    print(f"\n{figures['env_id']} ({figures['step_cost_ms']:.2f} ms wall, "
+    print(f"\n{figures['label']} ({figures['step_cost_ms']:.2f} ms wall, "
           f"{figures['plain']['main_cpu_ms_per_vector_step']:.2f} ms CPU per plain step)")
     print(f"{'method':22}{'workers':>8}{'steps/s':>10}{'vs 1 worker':>13}{'vs plain':>10}"
           f"{'main CPU ms/vec step':>22}")
@@ -290,6 +297,10 @@ def run(steps: int = 3000, warmup: int = 100, repeats: int = 3, pick_steps: int 
     pinned = {name: os.environ.get(name) for name in THREAD_VARIABLES}
     start_load = load()
     envs = [measure_env("RhinoGym/Reach-v0", steps, warmup, repeats, seed)]
+    # Reach as its SAC+HER baseline trains it: 0.2 s steps do four times the physics a step,
+    # so the pipe's fixed cost per step weighs less.
+    envs.append(measure_env("RhinoGym/Reach-v0", steps, warmup, repeats, seed, BASELINE_REACH,
+                            "RhinoGym/Reach-v0 (baseline: goal, 0.2 s steps)"))
     if pick_steps:
         envs.append(measure_env("RhinoGym/Pick-v0", pick_steps, warmup, repeats, seed))
     result = {
@@ -302,7 +313,7 @@ def run(steps: int = 3000, warmup: int = 100, repeats: int = 3, pick_steps: int 
         "load_average_start": start_load,
         "load_average_end": load(),
         "target_speedup_2_over_1": TARGET_SPEEDUP,
-        "envs": {f["env_id"]: f for f in envs},
+        "envs": {f["label"]: f for f in envs},
     }
     for figures in envs:
         print_table(figures)

@@ -186,7 +186,10 @@ class RhinoEnv(gym.Env):
         self._record = StepRecord()
         self._step_events = []
         self.task.on_reset()
-        return self._observation(), self._info()
+        observation = self._observation()
+        if self.obs_mode == "goal":
+            self._last_desired = observation["desired_goal"]
+        return observation, self._info()
 
     def step(self, action):
         rig = self._open_rig()
@@ -217,13 +220,18 @@ class RhinoEnv(gym.Env):
         info = self._info(success=success, failure=failure)
         observation = self._observation()
         if self.obs_mode == "goal":
+            # Against the goal the action was taken for (what HER relabels: the desired goal
+            # of the observation before the step); Thread's and Rate's goal moves on after.
             reward = float(self._compute_reward(observation["achieved_goal"],
-                                               observation["desired_goal"], info))
+                                               self._last_desired, info))
+            self._last_desired = observation["desired_goal"]
+            terminated = bool(success)  # as panda-gym: a failure is in info, the episode goes on
         else:
             reward = self.task.reward(success)
+            terminated = bool(success or failure)
         if self.render_mode == "human":
             self.render()
-        return observation, reward, bool(success or failure), False, info
+        return observation, reward, terminated, False, info
 
     # -- goals (obs_mode="goal") -------------------------------------------------------------
     # Bound as compute_reward, compute_terminated and compute_truncated in goal mode only:

@@ -45,7 +45,7 @@ def goal_reward(achieved: np.ndarray, desired: np.ndarray, scale: float, thresho
     distance over DENSE_SCALE cm. float32, shape (...)."""
     if reward_type == "sparse":
         reached = goal_reached(achieved, desired, scale, threshold)
-        return -(~reached).astype(np.float32)
+        return np.where(reached, 0.0, -1.0).astype(np.float32)
     if reward_type == "dense":
         return (-goal_distances(achieved, desired, scale).sum(axis=-1) / DENSE_SCALE).astype(np.float32)
     raise ValueError(f"reward_type must be one of {', '.join(map(repr, REWARD_TYPES))}, "

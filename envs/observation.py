@@ -29,10 +29,14 @@ def encoder_scales(rig: Rig) -> np.ndarray:
     """Counts between each channel's motor limits (A..H); 1 where a channel drives nothing.
 
     Encoder counts since reset lie within +-travel: both poses are inside the limits.
+    A motor without limits (the XR-3's wrist roll B turns for ever) is scaled by its
+    counts per revolution, so one turn either way reads +-1 (clipped beyond).
     """
     scales = np.ones(len(CHANNELS))
     for motor in rig.robot.motors:
-        scales[CHANNELS.index(motor.channel)] = (motor.limits[1] - motor.limits[0]) / motor.rad_per_count
+        travel = motor.limits[1] - motor.limits[0]
+        span = travel if np.isfinite(travel) else 2.0 * np.pi
+        scales[CHANNELS.index(motor.channel)] = span / motor.rad_per_count
     grip = rig.robot.gripper
     if grip is not None:
         scales[CHANNELS.index(grip.channel)] = grip.travel / grip.cm_per_count

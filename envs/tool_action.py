@@ -36,6 +36,9 @@ class ToolAction:
 
     def __init__(self, robot: RobotSpec, control_period: float, gripper_counts: float,
                  axes: Sequence[str] = TOOL_AXES) -> None:
+        if isinstance(axes, str):
+            raise ValueError(f"tool_axes is a sequence of axis names, e.g. ({axes!r},), "
+                             f"not one string")
         axes = tuple(axes)
         unknown = [a for a in axes if a not in TOOL_AXES]
         if unknown or not axes or len(set(axes)) != len(axes):

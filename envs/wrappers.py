@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import gymnasium
+import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.controller import split_commands
@@ -31,6 +32,9 @@ class CommandChoice(gymnasium.ActionWrapper):
         if getattr(env.unwrapped, "action_mode", None) != "text":
             raise ValueError("CommandChoice sends controller strings: make the env with "
                              "action_mode='text' (the default)")
+        if isinstance(commands, (str, bytes)):
+            raise ValueError(f"commands is a list of command strings, e.g. [{commands!r}], "
+                             f"not one string (which would be split into its characters)")
         commands = [str(c) for c in commands]
         if not commands:
             raise ValueError("CommandChoice needs at least one command string")
@@ -43,7 +47,11 @@ class CommandChoice(gymnasium.ActionWrapper):
         self.action_space = spaces.Discrete(len(self.commands))
 
     def action(self, action) -> str:
-        index = int(action)
+        value = np.asarray(action).reshape(-1)
+        if value.size != 1 or not np.isfinite(value[0]) or value[0] != int(value[0]):
+            raise ValueError(f"a CommandChoice action is one whole number 0..{len(self.commands) - 1}, "
+                             f"got {action!r}")
+        index = int(value[0])
         if not 0 <= index < len(self.commands):
             raise ValueError(f"choice {index} is not one of 0..{len(self.commands) - 1} "
                              f"({', '.join(map(repr, self.commands))})")

@@ -86,3 +86,27 @@ def test_a_gif_plays_at_its_frame_rate(tmp_path):
     frames = [np.full((8, 8, 3), value, np.uint8) for value in (0, 255, 0)]
     with Image.open(save_gif(frames, tmp_path / "x.gif", fps=20)) as gif:
         assert gif.n_frames == 3 and gif.info["duration"] == 50
+
+
+def test_vector_env_benchmark_short_run_measures_every_method_at_1_and_2_workers(tmp_path):
+    """A short real run (worker processes and all): every method's steps/s at 1 and 2
+    workers, the speed-up computed from them, for Reach as configured and as trained."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "vector_envs.json"
+    run = subprocess.run([sys.executable, str(REPO / "benchmarks" / "vector_envs.py"),
+                          "--steps", "40", "--warmup", "3", "--repeats", "1",
+                          "--pick-steps", "0", "--out", str(out)],
+                         capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    saved = json.loads(out.read_text())
+    assert len(saved["envs"]) == 2
+    for figures in saved["envs"].values():
+        assert figures["plain"]["steps_per_second"] > 0
+        for method in ("independent_processes", "gymnasium_async", "sb3_subproc"):
+            per_n = figures[method]["workers"]
+            assert per_n["1"]["env_steps"] == 40 and per_n["2"]["env_steps"] == 40
+            ratio = per_n["2"]["steps_per_second"] / per_n["1"]["steps_per_second"]
+            assert figures[method]["speedup_2_over_1"] == pytest.approx(ratio)
+    assert "2 workers / 1" in run.stdout

@@ -66,8 +66,10 @@ def test_goal_envs_pass_gymnasiums_and_sb3s_checkers(make, env_id):
 def test_compute_reward_batched_equals_every_step_reward(make, env_id, reward_type):
     env = make(env_id, obs_mode="goal", action_mode="tool", reward_type=reward_type)
     observations, rewards, infos = rollout(env, seed=3, steps=40)
+    # HER's convention: the achieved goal after the step against the desired goal of the
+    # observation the action was taken from (Thread's and Rate's goal moves on after).
     achieved = np.stack([o["achieved_goal"] for o in observations[1:]])
-    desired = np.stack([o["desired_goal"] for o in observations[1:]])
+    desired = np.stack([o["desired_goal"] for o in observations[:-1]])
     batched = env.unwrapped.compute_reward(achieved, desired, np.array(infos[1:]))
     assert batched.shape == (len(rewards),)
     np.testing.assert_array_equal(batched, np.array(rewards, dtype=np.float32))
@@ -301,3 +303,58 @@ def test_tool_axes_keeps_a_subset_and_holds_the_rest(make):
         gymnasium.make("RhinoGym/Reach-v0", action_mode="tool", tool_axes=("vx", "vw"))
     with pytest.raises(ValueError, match="for action_mode='tool'"):
         gymnasium.make("RhinoGym/Reach-v0", action_mode="counts", tool_axes=("vx",))
+
+
+def test_goal_mode_ends_only_on_success_and_rewards_the_goal_the_action_was_for(make):
+    """Rate's reference runs away from a still arm: in state mode that is a failure that
+    ends the episode (a -1 a step agent would learn to fail early); in goal mode the
+    failure is reported in info and the episode goes on, as panda-gym's do."""
+    state = make("RhinoGym/Rate-v0", obs_mode="state", action_mode="tool", reward_type="sparse")
+    goal = make("RhinoGym/Rate-v0", obs_mode="goal", action_mode="tool")
+    state.reset(seed=0)
+    observation, _ = goal.reset(seed=0)
+    still = np.zeros(6, np.float32)
+    for step in range(60):
+        _, _, state_done, _, state_info = state.step(still)
+        if state_done:
+            break
+    assert state_info["failure"] and not state_info["is_success"]
+    previous = observation["desired_goal"]
+    for _ in range(step + 5):
+        observation, reward, terminated, truncated, info = goal.step(still)
+        assert not terminated
+        assert reward == goal.unwrapped.compute_reward(observation["achieved_goal"], previous, info)
+        previous = observation["desired_goal"]
+    assert info["failure"]
+
+
+def test_an_unbounded_motor_is_scaled_by_its_revolution(make):
+    """The wrist roll B has no limits: its normalized encoder is counts over one turn's."""
+    env = make("RhinoGym/Reach-v0", obs_mode="state", action_mode="counts", normalize=True)
+    raw = make("RhinoGym/Reach-v0", obs_mode="state", action_mode="counts")
+    env.reset(seed=0)
+    raw.reset(seed=0)
+    roll = np.zeros(6, np.float32)
+    roll[4] = 1.0  # channel B
+    for _ in range(20):
+        scaled, *_ = env.step(roll)
+        counts, *_ = raw.step(roll)
+    b = CHANNELS.index("B")
+    motor = next(m for m in env.unwrapped.robot.motors if m.channel == "B")
+    assert counts["encoder"][b] > 50
+    assert scaled["encoder"][b] == pytest.approx(counts["encoder"][b] * motor.rad_per_count / (2 * np.pi),
+                                                 rel=1e-5)
+
+
+def test_command_choice_refuses_one_string_and_fractional_choices(make):
+    from rhino_gym.envs.wrappers import CommandChoice
+
+    with pytest.raises(ValueError, match="not one string"):
+        CommandChoice(make("RhinoGym/Grasp-v0"), "AX")
+    env = CommandChoice(make("RhinoGym/Grasp-v0"))
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="one whole number"):
+        env.step(1.7)
+    env.step(np.int64(1))
+    with pytest.raises(ValueError, match="not one string"):
+        gymnasium.make("RhinoGym/Reach-v0", action_mode="tool", tool_axes="vx")

@@ -46,11 +46,11 @@ RhinoGym/Grasp-v0:
     normalize: true
     command_choice: ["", "A+5", "A-5", "AX"]
 
-# Find every limit switch and stop at hard home: 1200 steps (60 s). 100k steps here
-# (83 episodes): what 2 cores hold beside the other baselines, not a budget that solves it.
+# Find every limit switch and stop at hard home: 1200 steps (60 s). 30k steps here
+# (25 episodes): what 2 cores held beside the other baselines, not a budget that solves it.
 RhinoGym/Home-v0:
   <<: *bullet
-  n_timesteps: !!float 1e5
+  n_timesteps: !!float 3e4
   env_kwargs:
     obs_mode: state
     action_mode: counts
@@ -67,10 +67,10 @@ RhinoGym/Reach-v0:
     normalize: true
 
 # The planar arm under joint torques, its observation scaled by the env (normalize=True);
-# VecNormalize scales the rewards. 200k steps (333 episodes of 3 s).
+# VecNormalize scales the rewards. 50k steps (83 episodes of 3 s).
 RhinoGym/Torque-v0:
   <<: *bullet
   policy: 'MlpPolicy'
-  n_timesteps: !!float 2e5
+  n_timesteps: !!float 5e4
   env_kwargs:
     normalize: true

@@ -40,7 +40,9 @@ PandaReach-v3:
 # 20k steps (final distances 4-40 cm, as at the start); 3 axes and 0.2 s alone little
 # more; VecNormalize made the difference (100% within 2 cm by 5k steps): the goals
 # lie within +-0.6 of the reach-scaled frame, and their differences are small numbers
-# until each input is scaled by its own spread.
+# until each input is scaled by its own spread. Success within 1 cm (panda-gym's Reach
+# asks 5 cm): at the lab's 0.5 cm the same run reached 70-80% by 10-15k steps, not 95%
+# (baselines/README.md gives both).
 RhinoGym/Reach-v0:
   <<: *reach
   env_kwargs:
@@ -49,15 +51,17 @@ RhinoGym/Reach-v0:
     tool_axes: [vx, vy, vz]
     control_period: 0.2
     reward_type: sparse
+    distance_threshold: 1.0
     max_episode_steps: 50
 
 # The same algorithm and budget for the pick-and-place pair. rl-zoo3's &her-defaults
 # (1M steps, batch 2048, three layers of 512) train at about 2 steps/s on one CPU thread
-# here; both peers get Reach's settings and 30k steps instead (a budget neither solves:
-# it is there to compare the two honestly, not to win).
+# here; both peers get Reach's settings and 10k steps instead (a budget neither solves:
+# it is there to compare the two honestly, not to win; what 2 cores held beside the
+# other baselines in one session).
 .pick: &pick
   <<: *reach
-  n_timesteps: !!float 3e4
+  n_timesteps: !!float 1e4
 
 PandaPickAndPlace-v3:
   <<: *pick
@@ -73,10 +77,15 @@ RhinoGym/Pick-v0:
     reward_type: sparse
     max_episode_steps: 300
 
-# Reach's settings and budget on the other goal envs, all six tool axes, 0.2 s steps.
+# Reach's settings on the other goal envs, all six tool axes, 0.2 s steps, 10k steps
+# (what 2 cores held beside the other baselines in one session; none is expected to solve).
 # Thread: 150 steps (30 s; the reference takes 28 s).
-RhinoGym/Thread-v0:
+.goal: &goal
   <<: *reach
+  n_timesteps: !!float 1e4
+
+RhinoGym/Thread-v0:
+  <<: *goal
   env_kwargs:
     obs_mode: goal
     action_mode: tool
@@ -86,7 +95,7 @@ RhinoGym/Thread-v0:
 
 # Rate: the reference point moves at 5 cm/s from the reset; 75 steps (15 s, as registered).
 RhinoGym/Rate-v0:
-  <<: *reach
+  <<: *goal
   env_kwargs:
     obs_mode: goal
     action_mode: tool
@@ -96,7 +105,7 @@ RhinoGym/Rate-v0:
 
 # VPick in goal mode: the named block's true centre to its target; 150 steps (30 s).
 RhinoGym/VPick-v0:
-  <<: *reach
+  <<: *goal
   env_kwargs:
     obs_mode: goal
     action_mode: tool
