@@ -11,8 +11,11 @@ singularities, every motor within its speed) gives each motor's counts for
 the control period, fractions carried to the next step, and they are sent as
 relative moves, as a program on the serial line would (RhinoEnv bounds them so no
 error counter piles up when a motor cannot follow). `tool_axes` keeps a subset
-of the six (in this order): ("vx", "vy", "vz") is panda-gym's Reach with its
-gripper blocked, the tool's pitch and roll held and the gripper still. This is panda-gym's
+of the six (in this order). A velocity or the gripper left out is held at 0; the
+pitch or the roll left out is free: the rate controller solves for the rates
+kept and moves the joints least, so ("vx", "vy", "vz") moves the tip alone, the
+tool's pitch following the arm (panda-gym's Reach, its gripper blocked; with the
+pitch held a tool pointing down cannot reach the envelope's top). This is panda-gym's
 `ee` control for the Rhino.
 """
 from __future__ import annotations
@@ -46,6 +49,10 @@ class ToolAction:
                              f"got {list(axes)}")
         self.axes = tuple(a for a in TOOL_AXES if a in axes)  # always in TOOL_AXES's order
         self._index = [TOOL_AXES.index(a) for a in self.axes]
+        # The task rates the rate controller holds: the tip velocity always (an axis left
+        # out is held at 0), the pitch and roll only when kept (left out, they are free).
+        rates = [0, 1, 2] + [3 + k for k, a in enumerate(("pitch", "roll")) if a in self.axes]
+        self._rows = None if len(rates) == 5 else tuple(rates)
         self.robot = robot
         self.controller = RateController(robot, period=control_period)
         self.gripper_counts = gripper_counts
@@ -73,7 +80,8 @@ class ToolAction:
         channels = [m.channel for m in self.robot.motors]
         q = counts_to_joint(np.array([counts_from_home[CHANNELS.index(c)] for c in channels]),
                             self.robot)
-        counts = self.controller.step(q, values[:3] * TOOL_SPEED, values[3:5] * APPROACH_RATE)
+        counts = self.controller.step(q, values[:3] * TOOL_SPEED, values[3:5] * APPROACH_RATE,
+                                      self._rows)
         moves = {c: int(n) for c, n in zip(channels, counts)}
         if self.gripper_channel is not None:
             exact = values[5] * self.gripper_counts + self._gripper_carry

@@ -358,3 +358,26 @@ def test_command_choice_refuses_one_string_and_fractional_choices(make):
     env.step(np.int64(1))
     with pytest.raises(ValueError, match="not one string"):
         gymnasium.make("RhinoGym/Reach-v0", action_mode="tool", tool_axes="vx")
+
+
+def test_a_rate_left_out_of_tool_axes_is_free_and_the_kept_ones_are_exact():
+    """rows=(0, 1, 2): the tip's velocity is met exactly away from singularities while the
+    tool's pitch follows the arm; with all five rows the pitch rate is held at zero."""
+    from rhino_gym.kinematics import random_configurations
+    from rhino_gym.kinematics.differential import task_jacobian
+    from rhino_gym.kinematics.rate import characteristic_length, joint_rates
+    from rhino_gym.robots import load_robot
+
+    robot = load_robot("rhino_xr3")
+    rng = np.random.default_rng(0)
+    q = random_configurations(robot, rng, 200, 0.5)
+    jacobian = task_jacobian(q, robot, characteristic_length(robot))
+    keep = np.linalg.svd(jacobian, compute_uv=False)[:, -1] > 2.0  # clear of singularities
+    v = rng.normal(size=(200, 3))
+    free = joint_rates(q, v, robot, rows=(0, 1, 2))
+    held = joint_rates(q, v, robot)
+    tip_free = np.einsum("bij,bj->bi", jacobian[:, :3], free)
+    np.testing.assert_allclose(tip_free[keep], v[keep], atol=1e-9)
+    pitch_held = np.einsum("bj,bj->b", jacobian[:, 3], held)
+    np.testing.assert_allclose(pitch_held[keep], 0.0, atol=1e-9)
+    assert np.abs(np.einsum("bj,bj->b", jacobian[:, 3], free)[keep]).max() > 1e-3  # it moves

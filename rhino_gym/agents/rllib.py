@@ -21,7 +21,7 @@ import math
 import time
 from typing import Any
 
-DEFAULT_ENV_KWARGS = {"obs_mode": "state", "action_mode": "tool"}
+DEFAULT_ENV_KWARGS = {"obs_mode": "state", "action_mode": "tool", "normalize": True}
 
 
 def registered_name(env_id: str) -> str:
@@ -30,7 +30,8 @@ def registered_name(env_id: str) -> str:
 
 
 def make_env(env_id: str, env_config: Any = None):
-    """One flattened rhino-gym env: obs_mode="state", action_mode="tool" unless env_config says
+    """One flattened rhino-gym env: obs_mode="state" (normalized to [-1, 1]), action_mode="tool"
+    unless env_config says
     otherwise (RLlib passes the config's env_config, plus "num_envs" for vector entry points)."""
     import gymnasium
     from gymnasium.wrappers import FlattenObservation

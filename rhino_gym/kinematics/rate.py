@@ -87,13 +87,22 @@ def task_rates(velocity: np.ndarray, approach_rate: np.ndarray | None = None) ->
 def joint_rates(q: np.ndarray, velocity: np.ndarray, robot: RobotSpec,
                 approach_rate: np.ndarray | None = None,
                 threshold: float = DAMPING_THRESHOLD,
-                max_damping: float = MAX_DAMPING) -> np.ndarray:
+                max_damping: float = MAX_DAMPING,
+                rows: tuple[int, ...] | None = None) -> np.ndarray:
     """Joint rates q' (rad/s, (..., 5)) for tip velocity v (cm/s, (..., 3)) and
-    approach_rate = (pitch rate, roll rate) (rad/s, (..., 2), default zero: hold the tool)."""
+    approach_rate = (pitch rate, roll rate) (rad/s, (..., 2), default zero: hold the tool).
+
+    `rows` keeps only those of the five task rates (0-2 the tip velocity, 3 pitch, 4
+    roll): the others are left free, and the least-squares solution moves the joints
+    least (rows (0, 1, 2): the tip's position alone, the tool's pitch following the arm).
+    """
     length = characteristic_length(robot)
     x = task_rates(velocity, approach_rate)
     x = np.concatenate([x[..., :3], length * x[..., 3:]], axis=-1)
-    return damped_least_squares(task_jacobian(q, robot, length), x, threshold, max_damping)
+    jacobian = task_jacobian(q, robot, length)
+    if rows is not None:
+        jacobian, x = jacobian[..., list(rows), :], x[..., list(rows)]
+    return damped_least_squares(jacobian, x, threshold, max_damping)
 
 
 def motor_rates(q_rate: np.ndarray, robot: RobotSpec) -> np.ndarray:
@@ -166,11 +175,13 @@ class RateController:
         self.remainder = np.zeros(len(self.robot.motors))
 
     def step(self, q: np.ndarray, velocity: np.ndarray,
-             approach_rate: np.ndarray | None = None) -> np.ndarray:
+             approach_rate: np.ndarray | None = None,
+             rows: tuple[int, ...] | None = None) -> np.ndarray:
         """Counts (int64, one per motor in axis order) to move in the next period, for
-        tip velocity v (cm/s) and (pitch rate, roll rate) (rad/s) at configuration q."""
+        tip velocity v (cm/s) and (pitch rate, roll rate) (rad/s) at configuration q;
+        `rows` as in joint_rates (the task rates controlled; the rest free)."""
         q_rate = joint_rates(q, velocity, self.robot, approach_rate, self.threshold,
-                             self.max_damping)
+                             self.max_damping, rows)
         phi_rate = motor_rates(q_rate, self.robot)
         self.scale = float(speed_scale(phi_rate, self.robot))
         self.joint_rate = q_rate * self.scale

@@ -32,8 +32,10 @@
 PandaReach-v3:
   <<: *reach
 
-# panda-gym's Reach for the Rhino: the tip's velocity only (tool_axes: the pitch, roll and
-# gripper held, as panda-gym blocks its gripper for Reach), 0.2 s control steps (the tip
+# panda-gym's Reach for the Rhino: the tip's velocity only (tool_axes: the tool's pitch and
+# roll free, the gripper still, as panda-gym blocks its gripper for Reach; with the pitch
+# held pointing down 10-15% of the goals, near the envelope's top, are out of reach and
+# the first two seeds stopped at 85-90%), 0.2 s control steps (the tip
 # moves up to 1.4 cm a step, so a goal is 5-35 steps away, not 30-150 at 0.05 s) and 50
 # steps (10 s). What the settings were found from (out of tree, 20k steps each, 10 seeds
 # judged every 2.5k): at 0.05 s, 6 axes and no VecNormalize the policy learned nothing in
