@@ -154,20 +154,10 @@ def time_gymnasium_async(env_id: str, num_envs: int, steps: int, warmup: int, se
         envs.action_space.seed(seed)
         vector_steps = steps // num_envs
         actions = [envs.action_space.sample() for _ in range(warmup + vector_steps)]
-        for action in actions[:warmup]:
-            envs.step(action)  # autoreset is the vector env's own (next step)
-        pids = [process.pid for process in envs.processes]
-        start, cpu, workers_cpu = time.perf_counter(), time.process_time(), cpu_seconds(pids)
-        for action in actions[warmup:]:
-            envs.step(action)
-        wall, cpu = time.perf_counter() - start, time.process_time() - cpu
-        workers_cpu = cpu_seconds(pids) - workers_cpu
+        # autoreset is the vector env's own (next step)
+        return time_vector_steps(envs, actions, warmup, num_envs)
     finally:
         envs.close()
-    done = vector_steps * num_envs
-    return {"env_steps": done, "wall_seconds": wall, "steps_per_second": done / wall,
-            "main_cpu_ms_per_vector_step": 1000 * cpu / vector_steps,
-            "worker_cpu_ms_per_env_step": 1000 * workers_cpu / done}
 
 
 def time_sb3_subproc(env_id: str, num_envs: int, steps: int, warmup: int, seed: int,
@@ -183,16 +173,24 @@ def time_sb3_subproc(env_id: str, num_envs: int, steps: int, warmup: int, seed: 
         vector_steps = steps // num_envs
         actions = [np.stack([space.sample() for _ in range(num_envs)])
                    for _ in range(warmup + vector_steps)]
-        for action in actions[:warmup]:
-            envs.step(action)  # SB3 vec envs reset finished episodes themselves
-        pids = [process.pid for process in envs.processes]
-        start, cpu, workers_cpu = time.perf_counter(), time.process_time(), cpu_seconds(pids)
-        for action in actions[warmup:]:
-            envs.step(action)
-        wall, cpu = time.perf_counter() - start, time.process_time() - cpu
-        workers_cpu = cpu_seconds(pids) - workers_cpu
+        # SB3 vec envs reset finished episodes themselves
+        return time_vector_steps(envs, actions, warmup, num_envs)
     finally:
         envs.close()
+
+
+def time_vector_steps(envs, actions: list, warmup: int, num_envs: int) -> dict:
+    """Step a vector env through `actions` (the first `warmup` untimed): wall time, and the
+    CPU time of this process and of the workers (envs.processes) per step."""
+    for action in actions[:warmup]:
+        envs.step(action)
+    pids = [process.pid for process in envs.processes]
+    start, cpu, workers_cpu = time.perf_counter(), time.process_time(), cpu_seconds(pids)
+    for action in actions[warmup:]:
+        envs.step(action)
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    workers_cpu = cpu_seconds(pids) - workers_cpu
+    vector_steps = len(actions) - warmup
     done = vector_steps * num_envs
     return {"env_steps": done, "wall_seconds": wall, "steps_per_second": done / wall,
             "main_cpu_ms_per_vector_step": 1000 * cpu / vector_steps,

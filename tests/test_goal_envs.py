@@ -21,16 +21,9 @@ ARM_ENVS = [env_id for env_id in ENVS if env_id != "RhinoGym/Torque-v0"]
 
 
 @pytest.fixture
-def make():
-    made = []
-
-    def factory(env_id, **kwargs):
-        env = gymnasium.make(env_id, **kwargs)
-        made.append(env)
-        return env
-    yield factory
-    for env in made:
-        env.close()
+def make(make_env):
+    """conftest's make_env (every env made is closed), under a shorter name."""
+    return make_env
 
 
 def rollout(env, seed, steps, rng_seed=0):
