@@ -40,7 +40,8 @@ DEFAULT_RUNS = [
     ("RhinoGym/VPick-v0", "sac"),
     ("RhinoGym/Torque-v0", "ppo"),
     ("RhinoGym/Home-v0", "ppo"),
-]
+    ("RhinoGym/Stiff-v0", "ppo"),
+]  # Manual-v0 has no reward and no success (the free workcell a teach program jogs in)
 PEERS = {"RhinoGym/Reach-v0": "PandaReach-v3", "RhinoGym/Pick-v0": "PandaPickAndPlace-v3"}
 SEEDS = (0, 1, 2)
 EVAL_EPISODES = 20

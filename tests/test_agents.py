@@ -328,3 +328,28 @@ def test_baselines_report_writes_the_table_between_the_markers_and_a_plot(tmp_pa
     assert "old" not in saved and "before" in saved and "after" in saved and text in saved
     assert (results / "reach-v0.png").read_bytes()[:4] == b"\x89PNG"
     assert not (results / "pandareach-v3.png").exists()  # the peer is on Reach-v0's axes
+
+
+def _baseline_runs():
+    sys.path.insert(0, str(REPO / "baselines"))
+    try:
+        from run import DEFAULT_RUNS
+    finally:
+        sys.path.pop(0)
+    return DEFAULT_RUNS
+
+
+@pytest.mark.parametrize("env_id,algo", _baseline_runs())
+def test_each_baselines_own_settings_train_save_load_and_evaluate(env_id, algo, tmp_path):
+    """Every baseline run.py trains, with its own YAML entry (its env keywords, policy,
+    VecNormalize, HER or not), shrunk to a few dozen steps: trained, saved, loaded back
+    from the folder alone and evaluated on a fresh seed with the same spaces."""
+    small = {"sac": dict(learning_starts=20, batch_size=16, buffer_size=500),
+             "ppo": dict(n_steps=32, batch_size=32, n_epochs=1, n_envs=1)}[algo]
+    result = train(env_id, algo, seed=0, timesteps=48, out_dir=tmp_path, eval_episodes=0,
+                   progress_bar=False, threads=1, curve_episodes=0,
+                   env_kwargs={"max_episode_steps": 12}, **small)
+    assert (tmp_path / "model.zip").is_file() and (tmp_path / "model.json").is_file()
+    again = evaluate(tmp_path / "model.zip", env_id, episodes=1)
+    assert again["algo"] == algo and again["episodes"] == 1 and again["mean_length"] <= 12
+    assert 0.0 <= again["success_rate"] <= 1.0

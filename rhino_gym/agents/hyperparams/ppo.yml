@@ -56,6 +56,16 @@ RhinoGym/Home-v0:
     action_mode: counts
     normalize: true
 
+# Hold the tool tip at rest against a hidden 10 N push: 100 steps (5 s); tool actions (the
+# tip's velocity is what compensates a deflection), the state Dict scaled. 30k steps.
+RhinoGym/Stiff-v0:
+  <<: *bullet
+  n_timesteps: !!float 3e4
+  env_kwargs:
+    obs_mode: state
+    action_mode: tool
+    normalize: true
+
 # The old baseline (baselines/train_ppo.py): Reach in state mode with the dense reward.
 RhinoGym/Reach-v0:
   <<: *bullet
