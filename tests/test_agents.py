@@ -24,12 +24,10 @@ from rhino_gym.agents.envs import make_env  # noqa: E402
 from rhino_gym.agents.hyperparams import (all_entries, config, default_algo,  # noqa: E402
                                           parse_literal, resolve)
 from rhino_gym.cli import main  # noqa: E402
-from rhino_gym.envs.base import OBS_MODES  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-GOAL_MODE = "goal" in OBS_MODES
-# SAC + HER on a goal env: RhinoGym's Reach in goal mode (panda-gym's until it existed)
-GOAL_ENV = "RhinoGym/Reach-v0" if GOAL_MODE else "PandaReach-v3"
+
+GOAL_ENV = "RhinoGym/Reach-v0"  # obs_mode="goal" in its YAML entry: SAC + HER
 TINY_SAC = dict(learning_starts=60, batch_size=32, buffer_size=2000,
                 env_kwargs={"max_episode_steps": 25})
 
@@ -69,7 +67,7 @@ def test_every_yaml_entry_parses_and_names_a_registered_env_it_can_make():
 
 def test_yaml_env_kwargs_make_the_envs():
     made = {env_id: config(env_id, algo) for env_id, algo in all_entries()
-            if env_id.startswith("RhinoGym/") and (GOAL_MODE or algo == "ppo")}
+            if env_id.startswith("RhinoGym/")}
     from rhino_gym.agents import make_env
 
     for env_id, cfg in made.items():
@@ -118,8 +116,6 @@ def test_defaults_and_unknown_names_are_clear():
 
 @pytest.fixture(scope="module")
 def sac_her(tmp_path_factory):
-    if GOAL_ENV.startswith("Panda"):
-        pytest.importorskip("panda_gym")
     out = tmp_path_factory.mktemp("sac_her")
     result = train(GOAL_ENV, "sac", seed=3, timesteps=300, out_dir=out / "run", eval_episodes=2,
                    progress_bar=False, curve_episodes=2, eval_freq=150, threads=1,
