@@ -36,7 +36,7 @@ test: $(STAMP) $(RAY_STAMP)
 	$(PY) -m pytest -q -p no:cacheprovider
 	$(RAY_PY) -m pytest -q -p no:cacheprovider tests/test_ray.py
 
-bench: $(STAMP)
+bench: $(STAMP) $(RAY_STAMP)
 	$(PY) -m pip install --quiet -e '.[bench]'
 	$(PY) benchmarks/throughput.py
 	$(PY) benchmarks/serial_latency.py
@@ -52,6 +52,8 @@ bench: $(STAMP)
 	$(PY) benchmarks/trajectory.py --picture docs/straight_line.png
 	$(PY) benchmarks/pick.py
 	$(PY) benchmarks/thread.py --joint
+	$(PY) benchmarks/vector_envs.py
+	$(RAY_PY) benchmarks/rllib_sampling.py
 
 baseline: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[rl,bench]'
