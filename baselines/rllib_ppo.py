@@ -18,6 +18,7 @@ import platform
 import time
 from pathlib import Path
 
+from rhino_gym.agents.rllib import DEFAULT_ENV_KWARGS
 from rhino_gym.benchmarking import write_results
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -98,7 +99,7 @@ def main(argv: list[str] | None = None) -> dict:
         "num_env_runners": args.env_runners,
         "iterations": args.iterations,
         "train_batch_size": args.train_batch_size,
-        "env_kwargs": {"obs_mode": "state", "action_mode": "tool", **env_kwargs},
+        "env_kwargs": {**DEFAULT_ENV_KWARGS, **env_kwargs},
         "seed": args.seed,
         "env_steps": total_steps,
         "wall_seconds": wall,

@@ -16,6 +16,7 @@ import os
 import platform
 from pathlib import Path
 
+from rhino_gym.agents.rllib import DEFAULT_ENV_KWARGS
 from rhino_gym.benchmarking import write_results
 
 RESULTS = Path(__file__).parent / "results" / "rllib_sampling.json"
@@ -46,7 +47,7 @@ def run(env_id: str = "RhinoGym/Reach-v0", seconds: float = 15.0, chunk: int = 2
                     "cpus": os.cpu_count(), "ray_cpus": num_cpus},
         "ray": ray.__version__,
         "env_id": env_id,
-        "env_kwargs": {"obs_mode": "state", "action_mode": "tool"},
+        "env_kwargs": dict(DEFAULT_ENV_KWARGS),
         "workload": f"EnvRunner.sample({chunk} steps) on every runner per round, "
                     f"{seconds:g} s per configuration after one warm-up round",
         "steps_per_second": rates,
