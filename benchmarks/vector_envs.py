@@ -85,20 +85,27 @@ class EnvThunk:
         return gymnasium.make(self.env_id, **self.kwargs)
 
 
-def time_plain(env_id: str, steps: int, warmup: int, seed: int, kwargs: dict) -> dict:
+def seeded_env(env_id: str, kwargs: dict, seed: int, count: int):
+    """A plain env reset with `seed` and `count` actions drawn from its seeded action space."""
     env = gymnasium.make(env_id, **kwargs)
     env.reset(seed=seed)
     env.action_space.seed(seed)
-    actions = [env.action_space.sample() for _ in range(warmup + steps)]
-    for action in actions[:warmup]:
+    return env, [env.action_space.sample() for _ in range(count)]
+
+
+def step_through(env, actions: list) -> None:
+    """Step a plain env through the actions, resetting it when an episode ends."""
+    for action in actions:
         _, _, terminated, truncated, _ = env.step(action)
         if terminated or truncated:
             env.reset()
+
+
+def time_plain(env_id: str, steps: int, warmup: int, seed: int, kwargs: dict) -> dict:
+    env, actions = seeded_env(env_id, kwargs, seed, warmup + steps)
+    step_through(env, actions[:warmup])
     start, cpu = time.perf_counter(), time.process_time()
-    for action in actions[warmup:]:
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
+    step_through(env, actions[warmup:])
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     env.close()
     return {"env_steps": steps, "wall_seconds": wall, "steps_per_second": steps / wall,
@@ -107,20 +114,11 @@ def time_plain(env_id: str, steps: int, warmup: int, seed: int, kwargs: dict) ->
 
 def _independent_worker(env_id: str, steps: int, warmup: int, seed: int, kwargs: dict,
                         barrier, queue) -> None:
-    env = gymnasium.make(env_id, **kwargs)
-    env.reset(seed=seed)
-    env.action_space.seed(seed)
-    actions = [env.action_space.sample() for _ in range(warmup + steps)]
-    for action in actions[:warmup]:
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
+    env, actions = seeded_env(env_id, kwargs, seed, warmup + steps)
+    step_through(env, actions[:warmup])
     barrier.wait()
     start = time.monotonic()  # CLOCK_MONOTONIC: comparable across processes
-    for action in actions[warmup:]:
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
+    step_through(env, actions[warmup:])
     queue.put((start, time.monotonic()))
     env.close()
 
