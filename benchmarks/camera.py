@@ -112,6 +112,21 @@ def scene_layout(env, rng: np.random.Generator) -> None:
             p.getQuaternionFromEuler([tilt, 0.0, yaw]), physicsClientId=world.client)
 
 
+def comparison_figures(tiny_frames: int, tiny_fps: float, fast_fps: float, agreement: list,
+                       exact: list, pixels: int) -> dict:
+    """TinyRenderer's figures, the speed-up and the two agreements: the same for a layout
+    benchmark and an env's scenes."""
+    return {
+        "tiny_renderer": {"frames": tiny_frames, "frames_per_second": tiny_fps,
+                          "ms_per_frame": 1000 / tiny_fps},
+        "speedup": fast_fps / tiny_fps,
+        "thresholded_agreement": {"mean": float(np.mean(agreement)),
+                                  "min": float(np.min(agreement)),
+                                  "worst_pixels_differing": round((1 - min(agreement)) * pixels)},
+        "exact_grey_agreement": {"mean": float(np.mean(exact)), "min": float(np.min(exact))},
+    }
+
+
 def scene_figures(env_id: str, seeds: int, layouts: int, fast_frames: int,
                   tiny_frames: int) -> dict:
     """Frames/s and agreement on an env's scenes (after env.reset(seed), with the bodies the
@@ -145,13 +160,7 @@ def scene_figures(env_id: str, seeds: int, layouts: int, fast_frames: int,
         "fast": {"frames": frames * fast_frames, "frames_per_second": fast_fps,
                  "ms_per_frame": 1000 / fast_fps,
                  "first_frame_after_reset_ms": float(np.mean(first)) * 1000},
-        "tiny_renderer": {"frames": frames * tiny_frames, "frames_per_second": tiny_fps,
-                          "ms_per_frame": 1000 / tiny_fps},
-        "speedup": fast_fps / tiny_fps,
-        "thresholded_agreement": {"mean": float(np.mean(agreement)),
-                                  "min": float(np.min(agreement)),
-                                  "worst_pixels_differing": round((1 - min(agreement)) * pixels)},
-        "exact_grey_agreement": {"mean": float(np.mean(exact)), "min": float(np.min(exact))},
+        **comparison_figures(frames * tiny_frames, tiny_fps, fast_fps, agreement, exact, pixels),
     }
 
 
@@ -215,13 +224,7 @@ def run(layouts: int = 200, fast_frames: int = 20, tiny_frames: int = 2, seed: i
         "threshold": THRESHOLD,
         "fast": {"frames": layouts * fast_frames, "frames_per_second": fast_fps,
                  "ms_per_frame": 1000 / fast_fps, "first_frame_setup_ms": setup * 1000},
-        "tiny_renderer": {"frames": layouts * tiny_frames, "frames_per_second": tiny_fps,
-                          "ms_per_frame": 1000 / tiny_fps},
-        "speedup": fast_fps / tiny_fps,
-        "thresholded_agreement": {"mean": float(np.mean(agreement)),
-                                  "min": float(np.min(agreement)),
-                                  "worst_pixels_differing": round((1 - min(agreement)) * pixels)},
-        "exact_grey_agreement": {"mean": float(np.mean(exact)), "min": float(np.min(exact))},
+        **comparison_figures(layouts * tiny_frames, tiny_fps, fast_fps, agreement, exact, pixels),
         "machine": {"python": platform.python_version(), "processor": platform.machine(),
                     "pinned_to_cpu": cpu, "cpus_visible": os.cpu_count()},
     }
