@@ -58,6 +58,16 @@ def make_env():
         env.close()
 
 
+def module_of(path: Path, name: str):
+    """A Python file imported as a module under `name` (a reference solution, a benchmark)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def reference_solution(project: str) -> Path:
     """A project's reference solution (in the repo only: it is not in the wheel)."""
     path = Path(__file__).resolve().parents[1] / "projects" / project / "reference" / "solution.py"

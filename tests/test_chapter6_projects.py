@@ -2,7 +2,6 @@
 named, and the job a RATE program reads matching the env's hidden path."""
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -12,16 +11,10 @@ from rhino_gym.grading.inprocess import grade_in_process
 from rhino_gym.grading.report import load_submission
 from rhino_gym.projects.rate import checker as rate_checker
 from rhino_gym.projects.stiff import checker as stiff_checker
+from conftest import module_of
 
 REPO = Path(__file__).resolve().parents[1]
 SUBMISSIONS = Path(__file__).parent / "submissions"
-
-
-def module_of(path: Path, name: str):
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def with_tail(tmp_path: Path, project: str, tail: str) -> Path:

@@ -2,7 +2,6 @@
 passes the checkers, the reference scores full marks on 50 seeds, wrong programs are told why."""
 from __future__ import annotations
 
-import importlib.util
 import math
 import warnings
 from pathlib import Path
@@ -14,7 +13,7 @@ import pytest
 from rhino_gym.datafile import DataFileError
 from rhino_gym.envs.pick import PickTask, yaw_error
 from rhino_gym.grading.inprocess import grade_in_process
-from conftest import grade_seeds
+from conftest import grade_seeds, module_of
 from rhino_gym.projects.pick import checker
 from rhino_gym.serial import SimDevice
 from rhino_gym.serial.inprocess import DeviceLine
@@ -26,13 +25,6 @@ SUBMISSIONS = Path(__file__).parent / "submissions"
 ALONG_TOL = 0.1  # cm: the next block's centre from the pick centre along the chute (the stop)
 TILT_TOL = 1.0  # degrees: its tilt from the chute's slope; across the chute it may sit anywhere
 #                 the channel's clearance lets it
-
-
-def module_of(path: Path, name: str):
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def with_tail(tmp_path: Path, tail: str) -> Path:

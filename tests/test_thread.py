@@ -3,7 +3,6 @@ the reference threads 50 seeds without a touch, and wrong programs are scored do
 fault named (a joint-space move touches a frame, a skipped opening is out of order)."""
 from __future__ import annotations
 
-import importlib.util
 import math
 import warnings
 from pathlib import Path
@@ -17,16 +16,10 @@ from rhino_gym.envs import thread
 from rhino_gym.grading.inprocess import grade_in_process
 from rhino_gym.kinematics import Status, inverse_kinematics_batch
 from rhino_gym.projects.thread import checker
+from conftest import module_of
 
 REPO = Path(__file__).resolve().parents[1]
 SUBMISSIONS = Path(__file__).parent / "submissions"
-
-
-def module_of(path: Path, name: str):
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def with_tail(tmp_path: Path, tail: str):

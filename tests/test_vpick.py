@@ -2,7 +2,6 @@
 reference on 50 seeds, through the grader, and wrong submissions scored down with the fault named)."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import warnings
@@ -19,7 +18,7 @@ from rhino_gym.envs.vpick import (
 )
 from rhino_gym.grading.grader import grade
 from rhino_gym.grading.inprocess import grade_in_process
-from conftest import grade_seeds
+from conftest import grade_seeds, module_of
 from rhino_gym.projects.vpick import checker
 from rhino_gym.robots import load_robot
 from rhino_gym.serial import SimDevice
@@ -27,13 +26,6 @@ from rhino_gym.serial import SimDevice
 REPO = Path(__file__).resolve().parents[1]
 SUBMISSIONS = Path(__file__).parent / "submissions"
 REFERENCE = REPO / "projects" / "vpick" / "reference" / "solution.py"
-
-
-def module_of(path: Path, name: str):
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def with_tail(tmp_path: Path, tail: str) -> Path:
