@@ -67,7 +67,7 @@ from rhino_gym.envs.tool_action import TOOL_AXES, ToolAction
 from rhino_gym.render import draw_status
 from rhino_gym.robots import RobotSpec
 from rhino_gym.sim import Layout, Rig
-from rhino_gym.status import fault_channels
+from rhino_gym.controller.status import fault_channels
 from rhino_gym.workcells import WorkcellSpec
 
 COMMAND_CHARSET = "".join(chr(c) for c in range(32, 127)) + "\r\n"

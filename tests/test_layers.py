@@ -13,7 +13,7 @@ SOURCES = {"rhino_gym": REPO / "rhino_gym", "rhino_gym.envs": REPO / "envs",
 # Lowest first. A module belongs to the longest prefix that names it.
 LAYERS = {
     "rhino_gym.datafile": 0, "rhino_gym.robots": 0, "rhino_gym.workcells": 0,
-    "rhino_gym.controller": 1, "rhino_gym.kinematics": 1, "rhino_gym.status": 1,
+    "rhino_gym.controller": 1, "rhino_gym.kinematics": 1,
     "rhino_gym.trajectory": 1, "rhino_gym.dynamics": 1,
     "rhino_gym.vision": 1,
     "rhino_gym.render": 1, "rhino_gym.client": 1, "rhino_gym.benchmarking": 1,

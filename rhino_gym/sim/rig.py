@@ -27,7 +27,7 @@ from rhino_gym.controller import Event, MarkIII, Result, ServoTiming
 from rhino_gym.robots import RobotSpec, load_robot
 from rhino_gym.sim.servo import ServoLoop
 from rhino_gym.sim.world import TIME_STEP, World
-from rhino_gym.status import StatusOptions, status_text
+from rhino_gym.controller.status import StatusOptions, status_text
 from rhino_gym.workcells import Block, WorkcellSpec, load_workcell
 
 MAX_TOOL_FORCE = 200.0  # N: more than any motor can hold at any reach
