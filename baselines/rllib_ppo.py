@@ -15,13 +15,17 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import sys
 import time
 from pathlib import Path
 
 from rhino_gym.agents.rllib import DEFAULT_ENV_KWARGS
-from rhino_gym.benchmarking import write_results
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))  # the benchmarks' results writer
+
+from _results import write_results  # noqa: E402
+
 OUT = Path(__file__).parent / "results" / "rllib_ppo"
 CHECKPOINTS = ROOT / "out" / "rllib"
 

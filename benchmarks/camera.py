@@ -42,7 +42,7 @@ import numpy as np  # noqa: E402
 import pybullet as p  # noqa: E402
 
 import rhino_gym  # noqa: E402,F401  (registers the envs)
-from rhino_gym.benchmarking import write_results  # noqa: E402
+from _results import write_results  # noqa: E402
 from rhino_gym.kinematics import random_configurations  # noqa: E402
 from rhino_gym.robots import load_robot  # noqa: E402
 from rhino_gym.sim.world import World  # noqa: E402

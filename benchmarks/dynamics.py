@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-from rhino_gym.benchmarking import write_results
+from _results import write_results
 from rhino_gym.sim.torque_arm import INTERNAL_SUBSTEPS, TorqueArm
 from rhino_gym.dynamics import (
     inverse_dynamics, mass_matrix, planar_forward_dynamics, planar_inverse_dynamics,

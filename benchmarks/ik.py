@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rhino_gym.benchmarking import write_results
+from _results import write_results
 from rhino_gym.kinematics import (
     Status, inverse_kinematics_batch, joint_to_motor, motor_limit_box, random_configurations,
     to_roboticstoolbox, tool_configuration, tool_pose,

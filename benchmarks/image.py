@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rhino_gym.benchmarking import write_results
+from _results import write_results
 from rhino_gym.grading.report import load_submission
 from rhino_gym.projects.image import checker
 from rhino_gym.projects.image.scenes import material

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rhino_gym.benchmarking import write_results
+from _results import write_results
 from rhino_gym.kinematics import manipulator_jacobian, random_configurations, to_roboticstoolbox
 from rhino_gym.robots import load_robot
 

@@ -17,7 +17,7 @@ import platform
 from pathlib import Path
 
 from rhino_gym.agents.rllib import DEFAULT_ENV_KWARGS
-from rhino_gym.benchmarking import write_results
+from _results import write_results
 
 RESULTS = Path(__file__).parent / "results" / "rllib_sampling.json"
 

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import serial
 
-from rhino_gym.benchmarking import write_results
+from _results import write_results
 from rhino_gym.serial.linetime import char_time
 
 RESULTS = Path(__file__).parent / "results" / "serial_latency.json"

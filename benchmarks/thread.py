@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rhino_gym.benchmarking import write_results
+from _results import write_results
 from rhino_gym.grading.inprocess import grade_in_process
 from rhino_gym.projects.thread import checker
 

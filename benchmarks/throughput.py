@@ -29,7 +29,7 @@ import gymnasium
 import pybullet as p
 
 import rhino_gym  # noqa: F401
-from rhino_gym.benchmarking import write_results
+from _results import write_results
 from rhino_gym.envs.line import EnvLine
 from rhino_gym.projects.home.reference.solution import home
 

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rhino_gym.benchmarking import write_results
+from _results import write_results
 from rhino_gym.kinematics import (
     Status, counts_to_joint, inverse_kinematics_batch, joint_to_counts, joint_to_motor,
     to_roboticstoolbox, tool_configuration, tool_pose,

@@ -49,7 +49,7 @@ import gymnasium  # noqa: E402
 import numpy as np  # noqa: E402
 
 import rhino_gym  # noqa: E402,F401
-from rhino_gym.benchmarking import write_results  # noqa: E402
+from _results import write_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "vector_envs.json"
 ENV_KWARGS = {"obs_mode": "state", "action_mode": "tool"}

@@ -24,7 +24,7 @@ from typing import Callable
 
 import numpy as np
 
-from rhino_gym.benchmarking import write_results
+from _results import write_results
 from rhino_gym.vision import (
     bounding_boxes, histogram_threshold, label_regions, region_properties, run_length_decode, run_length_encode,
     shrink, swell, synthetic_scene, threshold,

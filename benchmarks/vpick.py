@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rhino_gym.benchmarking import write_results
+from _results import write_results
 from rhino_gym.grading.inprocess import grade_in_process
 
 REPO = Path(__file__).resolve().parents[1]

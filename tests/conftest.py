@@ -59,12 +59,20 @@ def make_env():
 
 
 def module_of(path: Path, name: str):
-    """A Python file imported as a module under `name` (a reference solution, a benchmark)."""
+    """A Python file imported as a module under `name` (a reference solution, a benchmark),
+    with its folder on sys.path while it loads, as `python path` has it (so a benchmark finds
+    benchmarks/_results.py)."""
     import importlib.util
+    import sys
 
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    folder = str(Path(path).resolve().parent)
+    sys.path.insert(0, folder)
+    try:
+        spec.loader.exec_module(module)
+    finally:
+        sys.path.remove(folder)
     return module
 
 

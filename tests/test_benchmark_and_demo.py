@@ -1,23 +1,20 @@
 """Short versions of the throughput benchmark and the demo: they run and report real figures."""
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import imageio.v2 as imageio
 import pytest
 
+from conftest import module_of
 from rhino_gym.cli import main
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 def load_benchmark(name):
-    spec = importlib.util.spec_from_file_location(name, REPO / "benchmarks" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return module_of(REPO / "benchmarks" / f"{name}.py", name)
 
 
 def test_throughput_benchmark_short_run_writes_its_figures(tmp_path):

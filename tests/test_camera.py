@@ -5,7 +5,6 @@ and with bodies added and removed between frames. The model itself
 (rhino_gym.vision.PinholeCamera) is tested in test_vision.py."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 from dataclasses import replace
@@ -16,6 +15,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from conftest import module_of
 from rhino_gym.camera import gl_projection_matrix, gl_view_matrix, quantise, to_grey
 from rhino_gym.datafile import DataFileError
 from rhino_gym.kinematics import random_configurations
@@ -513,10 +513,8 @@ def test_camera_errors_name_file_and_key(tmp_path, old, new, key):
 
 
 def test_camera_benchmark_short_run_writes_its_figures(tmp_path):
-    spec = importlib.util.spec_from_file_location(
-        "camera_benchmark", Path(__file__).resolve().parents[1] / "benchmarks" / "camera.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = module_of(Path(__file__).resolve().parents[1] / "benchmarks" / "camera.py",
+                       "camera_benchmark")
     out, png = tmp_path / "camera.json", tmp_path / "camera.png"
     result = module.run(layouts=3, fast_frames=2, tiny_frames=1, out=out, picture_path=png,
                         pin=False, scene_seeds=1, scene_layouts=2)

@@ -2,13 +2,13 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from conftest import module_of
 from rhino_gym import dynamics as dyn
 from rhino_gym.robots import load_robot
 
@@ -300,10 +300,7 @@ def test_a_weak_pd_upright_is_unstable(arm):
 # --- the benchmark, short -----------------------------------------------------------------
 
 def test_dynamics_benchmark_short_run(tmp_path):
-    spec = importlib.util.spec_from_file_location("dynamics_bench",
-                                                  REPO / "benchmarks" / "dynamics.py")
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = module_of(REPO / "benchmarks" / "dynamics.py", "dynamics_bench")
     out = tmp_path / "dynamics.json"
     result = bench.run(states=200, fall_seconds=0.5, out=out, repeats=2, substeps=(1, 50))
     saved = json.loads(out.read_text())

@@ -16,7 +16,7 @@ LAYERS = {
     "rhino_gym.controller": 1, "rhino_gym.kinematics": 1,
     "rhino_gym.trajectory": 1, "rhino_gym.dynamics": 1,
     "rhino_gym.vision": 1,
-    "rhino_gym.render": 1, "rhino_gym.client": 1, "rhino_gym.benchmarking": 1,
+    "rhino_gym.render": 1, "rhino_gym.client": 1,
     "rhino_gym.camera": 1,
     "rhino_gym.sim": 2,
     "rhino_gym.envs": 3, "rhino_gym.registration": 3, "rhino_gym.projects": 3,

@@ -1,13 +1,13 @@
 """Chapter 5's trajectory library: via points, pick-and-place, straight lines, schedules."""
 from __future__ import annotations
 
-import importlib.util
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from conftest import module_of
 from rhino_gym.controller.protocol import MAX_MOVE
 from rhino_gym.kinematics import (
     Status, Unreachable, counts_to_joint, inverse_kinematics, joint_to_counts, joint_to_motor,
@@ -27,11 +27,7 @@ DOWN = (0.0, 0.0, -1.0)
 
 
 def load_benchmark():
-    spec = importlib.util.spec_from_file_location("trajectory_bench",
-                                                  REPO / "benchmarks" / "trajectory.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return module_of(REPO / "benchmarks" / "trajectory.py", "trajectory_bench")
 
 
 @pytest.fixture(scope="module")

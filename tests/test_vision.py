@@ -2,13 +2,13 @@
 from __future__ import annotations
 
 import ast
-import importlib.util
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from conftest import module_of
 from rhino_gym.vision import (
     PinholeCamera, bounding_boxes, calibrate, calibrate_table, close_, decompose_projection,
     fit_homography, from_run_lengths_by_row, height_from_size, histogram, histogram_threshold,
@@ -684,9 +684,7 @@ def test_the_library_uses_numpy_only():
 
 
 def test_benchmark_short_run_writes_its_figures(tmp_path):
-    spec = importlib.util.spec_from_file_location("vision_bench", REPO / "benchmarks" / "vision.py")
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = module_of(REPO / "benchmarks" / "vision.py", "vision_bench")
     result = bench.run(sizes=((120, 160),), repeats=2, out=tmp_path / "vision.json")
     saved = json.loads((tmp_path / "vision.json").read_text())
     assert saved == result
@@ -696,9 +694,7 @@ def test_benchmark_short_run_writes_its_figures(tmp_path):
 
 
 def test_the_doc_figures_are_drawn_from_the_sims_own_picture(tmp_path):
-    spec = importlib.util.spec_from_file_location("vision_bench", REPO / "benchmarks" / "vision.py")
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = module_of(REPO / "benchmarks" / "vision.py", "vision_bench")
     grey, camera, cell = bench.overhead_picture()
     assert cell.name == "vision" and grey.shape == (camera.height, camera.width)
     # every block of the vision workcell is a dark region of its own, where the camera puts it
