@@ -16,7 +16,7 @@ import pybullet as p
 import pytest
 
 from conftest import module_of
-from rhino_gym.camera import gl_projection_matrix, gl_view_matrix, quantise, to_grey
+from rhino_gym.sim.camera import gl_projection_matrix, gl_view_matrix, quantise, to_grey
 from rhino_gym.datafile import DataFileError
 from rhino_gym.kinematics import random_configurations
 from rhino_gym.sim.world import CM, World

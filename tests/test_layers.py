@@ -17,7 +17,6 @@ LAYERS = {
     "rhino_gym.trajectory": 1, "rhino_gym.dynamics": 1,
     "rhino_gym.vision": 1,
     "rhino_gym.render": 1, "rhino_gym.client": 1,
-    "rhino_gym.camera": 1,
     "rhino_gym.sim": 2,
     "rhino_gym.envs": 3, "rhino_gym.registration": 3, "rhino_gym.projects": 3,
     "rhino_gym.grading.report": 3, "rhino_gym.grading.project": 3,

@@ -15,6 +15,7 @@ import numpy as np
 import pybullet as p
 
 from rhino_gym.robots import RobotSpec, load_robot
+from rhino_gym.sim.camera import capture
 from rhino_gym.sim.world import urdf_path
 
 PHYSICS_STEP = 1.0 / 1000.0  # s: the torque is set (and friction computed) every step
@@ -103,9 +104,7 @@ class TorqueArm:
         projection = p.computeProjectionMatrixFOV(45, width / height, 0.1, 10.0,
                                                   physicsClientId=self.client)
         renderer = p.ER_BULLET_HARDWARE_OPENGL if self.gui else p.ER_TINY_RENDERER
-        _, _, rgba, _, _ = p.getCameraImage(width, height, view, projection, renderer=renderer,
-                                            physicsClientId=self.client)
-        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3].copy()
+        return capture(self.client, width, height, view, projection, renderer)
 
     def close(self) -> None:
         if self.client is not None and p.isConnected(self.client):

@@ -8,20 +8,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from importlib import resources
-from typing import TYPE_CHECKING
 
 from dataclasses import replace
 
 import numpy as np
 import pybullet as p
 
-from rhino_gym.camera import gl_projection_matrix, gl_view_matrix, quantise, to_grey
 from rhino_gym.robots import RobotSpec
+from rhino_gym.sim.camera import FastCamera, capture, tinyrenderer
 from rhino_gym.vision import PinholeCamera
 from rhino_gym.workcells import Block, Feeder, WorkcellSpec
-
-if TYPE_CHECKING:
-    from rhino_gym.sim.fast_camera import FastCamera
 
 CM = 0.01
 TIME_STEP = 1.0 / 120.0  # physics substep, s
@@ -297,26 +293,16 @@ class World:
         """The overhead camera's picture: grayscale uint8, height x width.
 
         "tiny" draws it with PyBullet's TinyRenderer (the reference); "fast" with the numpy
-        renderer of rhino_gym.sim.fast_camera, which agrees with it but for pixels on edges.
-        Both take the camera, its lens and its lamp from the workcell file, and both project
-        with the one camera model, `camera_model` (TinyRenderer through the OpenGL matrices
-        built from it).
+        renderer `FastCamera`, which agrees with it but for pixels on edges (both in
+        rhino_gym.sim.camera). Both take the camera, its lens and its lamp from the workcell
+        file, and both project with the one camera model, `camera_model` (TinyRenderer through
+        the OpenGL matrices built from it).
         """
         if renderer == "fast":
-            return self.fast_camera.image()
+            return self.fast_camera.image(self.workcell.camera)
         if renderer != "tiny":
             raise ValueError(f"renderer must be 'tiny' or 'fast', got {renderer!r}")
-        cam = self.workcell.camera
-        model = self.camera_model
-        light = cam.light
-        _, _, rgba, _, _ = p.getCameraImage(
-            cam.width, cam.height, gl_view_matrix(model, CM),
-            gl_projection_matrix(model, cam.near, cam.far, CM),
-            renderer=p.ER_TINY_RENDERER, lightDirection=list(light.direction),
-            lightColor=[1, 1, 1], lightDistance=2.0, shadow=0, lightAmbientCoeff=light.ambient,
-            lightDiffuseCoeff=light.diffuse, lightSpecularCoeff=0.0, physicsClientId=self.client)
-        rgb = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)
-        return quantise(to_grey(rgb), cam.grey_levels)
+        return tinyrenderer.overhead_image(self.client, self.workcell.camera)
 
     @property
     def camera_model(self) -> PinholeCamera:
@@ -324,12 +310,10 @@ class World:
         return PinholeCamera.from_spec(self.workcell.camera)
 
     @property
-    def fast_camera(self) -> "FastCamera":
+    def fast_camera(self) -> FastCamera:
         """The fast overhead renderer, made on first use."""
         if getattr(self, "_fast_camera", None) is None:
-            from rhino_gym.sim.fast_camera import FastCamera
-
-            self._fast_camera = FastCamera(self)
+            self._fast_camera = FastCamera(self.client)
         return self._fast_camera
 
     def view_image(self, width: int = 480, height: int = 360) -> np.ndarray:
@@ -338,11 +322,6 @@ class World:
                                                    physicsClientId=self.client)
         projection = p.computeProjectionMatrixFOV(50, width / height, 0.05, 5.0,
                                                   physicsClientId=self.client)
-        return self._capture(width, height, view, projection)
-
-    def _capture(self, width: int, height: int, view: list, projection: list) -> np.ndarray:
         renderer = p.ER_BULLET_HARDWARE_OPENGL if self.gui else p.ER_TINY_RENDERER
-        _, _, rgba, _, _ = p.getCameraImage(width, height, view, projection, renderer=renderer,
-                                            physicsClientId=self.client)
-        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3].copy()
+        return capture(self.client, width, height, view, projection, renderer)
 

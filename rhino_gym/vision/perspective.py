@@ -19,9 +19,9 @@ OpenGL arithmetic puts the principal point at the image centre ((W - 1) / 2,
 everything half a pixel right and half a pixel up from that, so by default the
 principal point is where TinyRenderer has it, (W / 2, H / 2 - 1).
 
-This is the project's one camera model: the vision code, the sim's renderers (through
-rhino_gym.camera, which builds TinyRenderer's OpenGL matrices from it, and the fast numpy
-renderer rhino_gym.sim.fast_camera) and the tests all project with it.
+This is the project's one camera model: the vision code, the sim's renderers (in
+rhino_gym.sim.camera: TinyRenderer through the OpenGL matrices built from it, and the fast
+numpy renderer) and the tests all project with it.
 """
 from __future__ import annotations
 

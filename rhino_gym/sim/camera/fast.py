@@ -25,7 +25,7 @@ Static and moving: a body's base is static when its mass is 0 (PyBullet never mo
 mass-0 base: the table, the arm's fixed base, the chute, the threading frames); it is drawn
 once, with its depths, into a background the frame starts from, and the background is drawn
 again if any static base is ever put somewhere else (their poses are read each frame) or the
-world's workcell gets another camera. Everything else (a base with mass, every link of a
+camera handed in is another. Everything else (a base with mass, every link of a
 body with joints) is drawn every frame. TinyRenderer stays the reference; tests/test_camera.py
 compares the two on random layouts and on the Thread-v0 and Pick-v0 scenes.
 
@@ -37,15 +37,12 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import TYPE_CHECKING
-
 import numpy as np
 import pybullet as p
 
-from rhino_gym.camera import quantise, to_grey
-
-if TYPE_CHECKING:
-    from rhino_gym.sim.world import World
+from rhino_gym.sim.camera.grey import quantise, to_grey
+from rhino_gym.vision import PinholeCamera
+from rhino_gym.workcells import Camera
 
 CM = 0.01
 CYLINDER_SIDES = 32  # TinyRenderer's ring of a cylinder, before its hull is taken
@@ -274,22 +271,21 @@ def _solids(client: int, shapes: list[tuple[int, tuple]]) -> _Solids:
 
 
 class FastCamera:
-    """Draws a World's overhead picture (grey uint8, height x width) without TinyRenderer."""
+    """Draws the overhead picture of one PyBullet client's world (grey uint8, height x width)
+    without TinyRenderer, from the camera it is handed each frame (the workcell file's)."""
 
-    def __init__(self, world: World) -> None:
-        self.world = world
-        self.camera = None
+    def __init__(self, client: int) -> None:
+        self.client = client
+        self.camera: Camera | None = None
         self._scene: tuple | None = None
-        self._follow_camera()
 
-    def _follow_camera(self) -> None:
-        """Take the world's camera (its model and lamp) if it is not the one drawn with: a
-        workcell with another camera redraws the background too."""
-        camera = self.world.workcell.camera
+    def _follow_camera(self, camera: Camera) -> None:
+        """Take this camera (its model and lamp) if it is not the one drawn with: another
+        camera redraws the background too."""
         if camera is self.camera:
             return
         self.camera = camera
-        self.model = self.world.camera_model
+        self.model = PinholeCamera.from_spec(camera)
         light = camera.light
         self._light = np.array(light.direction, np.float32)
         self._ambient = np.float32(light.ambient)
@@ -320,7 +316,7 @@ class FastCamera:
     def _look(self) -> tuple:
         """What the scene is drawn from: the client, its bodies' ids and their visual-shape
         records (shape, size, local frame, colour of every shape of every link)."""
-        cid = self.world.client
+        cid = self.client
         bodies = tuple(p.getBodyUniqueId(i, physicsClientId=cid)
                        for i in range(p.getNumBodies(physicsClientId=cid)))
         return cid, bodies, tuple(p.getVisualShapeData(body, physicsClientId=cid)
@@ -384,7 +380,7 @@ class FastCamera:
         self._static_poses = poses
 
     def _poses(self) -> tuple[np.ndarray, np.ndarray]:
-        cid = self.world.client
+        cid = self.client
         positions, orientations = [], []
         for body, links in self._link_reads:
             for state in p.getLinkStates(body, links, computeForwardKinematics=1,
@@ -399,13 +395,13 @@ class FastCamera:
         return np.array(positions)[rows] / CM, _rotations(np.array(orientations))[rows]
 
     # -- drawing -----------------------------------------------------------------------------
-    def image(self) -> np.ndarray:
-        """The overhead picture now: grey uint8, height x width."""
-        self._follow_camera()
+    def image(self, camera: Camera) -> np.ndarray:
+        """The picture `camera` takes now: grey uint8, height x width."""
+        self._follow_camera(camera)
         scene = self._look()
         if scene != self._scene:
             self._build(scene)
-        cid = self.world.client
+        cid = self.client
         static = [p.getBasePositionAndOrientation(body, physicsClientId=cid)
                   for body in self._static_bodies]
         if static != self._static_poses:
@@ -419,7 +415,7 @@ class FastCamera:
 
     def _shade(self, colour: np.ndarray, normals: np.ndarray) -> np.ndarray:
         """TinyRenderer's lit colour, as grey: colour bytes * (ambient + diffuse * max(0, n.l)),
-        truncated per channel in float32, then to grey as World.overhead_image does."""
+        truncated per channel in float32, then to grey as the TinyRenderer picture is."""
         lit = np.maximum(np.float32(0), normals.astype(np.float32) @ self._light)
         colour = colour.astype(np.float32)
         rgb = np.minimum(np.floor(self._ambient * colour

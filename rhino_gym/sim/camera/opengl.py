@@ -1,15 +1,14 @@
-"""The overhead camera as the sim draws it (chapter 8): OpenGL matrices and grey levels.
+"""The overhead camera's OpenGL matrices (chapter 8): the one camera model, as TinyRenderer takes it.
 
 There is one camera model, `rhino_gym.vision.perspective.PinholeCamera`; the workcell's camera
 is `PinholeCamera.from_spec(workcell.camera)` (pose from position, target and up as gluLookAt
 builds it, fx and fy from the lens and the pixel pitch or from the field of view, the principal
-point where PyBullet's TinyRenderer draws it, (W / 2, H / 2 - 1)). This module adds what only
-the renderers need: the OpenGL view and projection matrices that PyBullet's getCameraImage
-takes, built from that model so that the reference picture is drawn by the same numbers that
-`project` uses, and the frame grabber's grey: its weights of red, green and blue and its
-number of grey levels.
+point where PyBullet's TinyRenderer draws it, (W / 2, H / 2 - 1)). This module builds from it
+the OpenGL view and projection matrices that PyBullet's getCameraImage takes, so that the
+reference picture (rhino_gym.sim.camera.tinyrenderer) is drawn by the same numbers that
+`project` uses.
 
-A pure library (numpy and the vision library's camera), like rhino_gym.vision itself.
+numpy only (no PyBullet): the sim layer's by its job, pure by its imports.
 """
 from __future__ import annotations
 
@@ -59,21 +58,4 @@ def gl_projection_matrix(camera: PinholeCamera, near: float, far: float,
     return m.T.ravel().tolist()
 
 
-GREY_WEIGHTS = (0.299, 0.587, 0.114)  # the frame grabber's grey from red, green, blue
-
-
-def to_grey(rgb: np.ndarray) -> np.ndarray:
-    """Grey uint8 (...) from colour bytes (..., 3 or 4; alpha ignored), rounded."""
-    return np.round(np.asarray(rgb, np.float64)[..., :3] @ np.array(GREY_WEIGHTS)).astype(np.uint8)
-
-
-def quantise(gray: np.ndarray, levels: int) -> np.ndarray:
-    """A 0..255 grey image reduced to `levels` evenly spaced grey levels (still 0..255), as a
-    digitiser with fewer bits would give; 256 levels leave it as it is."""
-    if levels >= 256:
-        return gray
-    step = np.floor(np.asarray(gray, float) * levels / 256.0)
-    return np.round(step * 255.0 / (levels - 1)).astype(np.uint8)
-
-
-__all__ = ["gl_view_matrix", "gl_projection_matrix", "GREY_WEIGHTS", "to_grey", "quantise"]
+__all__ = ["gl_view_matrix", "gl_projection_matrix"]
