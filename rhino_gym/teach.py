@@ -90,18 +90,19 @@ def run_terminal(env, keys: TextIO, out: TextIO, realtime: bool = True,
 
 def run_gui(env) -> int:
     """The PyBullet GUI: the same keys from its keyboard events."""
-    import pybullet as p
+    from rhino_gym.sim.gui import keys_pressed
 
-    client = env.unwrapped.world.client
+    client = env.unwrapped.rig.world.client
     period = env.unwrapped.control_period
-    while p.isConnected(client):
+    while (keys := keys_pressed(client)) is not None:
         start = time.monotonic()
         commands, going = [], True
-        for code, state in p.getKeyboardEvents(physicsClientId=client).items():
-            if state & p.KEY_WAS_TRIGGERED and code < 256:
-                command, going = handle_key(env, chr(code))
-                if command:
-                    commands.append(command)
+        for key in keys:
+            command, going = handle_key(env, key)
+            if command:
+                commands.append(command)
+            if not going:
+                break
         if not going:
             break
         env.step("\r".join(commands))  # render_mode "human" redraws the status line

@@ -61,3 +61,27 @@ def test_teach_in_a_terminal_jogs_and_toggles(tmp_path):
             process.kill()
         os.close(master)
     assert process.returncode == 0
+
+
+def test_the_gui_keys_jog_and_quit(monkeypatch):
+    """run_gui's loop without a display: the keys come from rhino_gym.sim.gui, stubbed."""
+    import pybullet as p
+
+    from rhino_gym import teach
+    from rhino_gym.sim import gui
+
+    env = gymnasium.make("RhinoGym/Manual-v0")
+    env.reset(seed=0)
+    client = env.unwrapped.rig.world.client
+    keys_pressed = gui.keys_pressed
+    assert keys_pressed(client) == []  # a DIRECT client has no keyboard: nothing pressed
+    presses = iter([["1", "1"], [], ["x", "1"]])
+    monkeypatch.setattr(gui, "keys_pressed", lambda cid: next(presses))
+    monkeypatch.setattr(teach.time, "sleep", lambda seconds: None)
+    sent = []
+    step = env.step
+    monkeypatch.setattr(env, "step", lambda commands: sent.append(commands) or step(commands))
+    assert teach.run_gui(env) == 0
+    assert sent == ["F+10\rF+10", ""]  # the x quits before the 1 after it is sent
+    env.close()
+    assert keys_pressed(client) is None and not p.isConnected(client)  # the window closed
