@@ -5,68 +5,11 @@ import argparse
 import sys
 from pathlib import Path
 
-import gymnasium
-
 import rhino_gym  # noqa: F401  (registers the envs)
-from rhino_gym.render import save_gif
+from rhino_gym.demos import DEMOS
+from rhino_gym.demos.recording import NoRecording
 from rhino_gym.serial.linetime import BAUD_RATES
 from rhino_gym.workcells import WORKCELL_DIR
-
-
-class RecordingLine:
-    """An EnvLine that prints the status line and keeps a frame every few steps."""
-
-    def __init__(self, env: gymnasium.Env, every: int, quiet: bool = False) -> None:
-        from rhino_gym.envs.line import EnvLine
-
-        self.line = EnvLine(env)
-        self.env = env
-        self.every = every
-        self.quiet = quiet
-        self.frames = [env.render()]
-
-    @property
-    def info(self) -> dict:
-        return self.line.info
-
-    def send(self, commands: str) -> bytes:
-        reply = self.line.send(commands)
-        if self.line.steps % self.every == 0:
-            self.frames.append(self.env.render())
-            if not self.quiet:
-                print(self.line.info["status"], flush=True)
-        return reply
-
-    def wait(self, seconds: float) -> None:
-        period = self.env.unwrapped.control_period
-        for _ in range(max(1, round(seconds / period))):
-            if self.line.done:
-                return
-            self.send("")
-
-
-def demo(seed: int, out: Path, every: int, quiet: bool = False) -> Path:
-    """Run the HOME reference solution headless and save a GIF of it (needs a checkout: the
-    reference solutions are not in the wheel)."""
-    try:
-        from rhino_gym.projects.home.reference.solution import home
-    except ImportError:
-        raise SystemExit("rhino-gym demo runs the HOME reference solution, which ships only in "
-                         "the source checkout (projects/home/reference): run it from there") from None
-
-    env = gymnasium.make("RhinoGym/Home-v0", render_mode="rgb_array")
-    env.reset(seed=seed)
-    line = RecordingLine(env, every, quiet)
-    home(line)
-    line.frames.append(env.render())
-    info = line.info
-    env.close()
-    path = save_gif(line.frames, out, fps=10)
-    verdict = "homed" if info.get("is_success") else "NOT homed"
-    print(f"HOME seed {seed}: {verdict} in {info.get('time', 0):.2f} s of sim time "
-          f"({line.line.steps} steps)")
-    print(f"GIF of the run: {path.resolve()}")
-    return path
 
 
 def serve(args: argparse.Namespace) -> int:
@@ -246,16 +189,20 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--status-every", type=float, default=1.0, help="seconds between status lines")
     s.add_argument("--picture-dir", metavar="DIR", help="let `~PICTURE path` write files, only "
                    "inside DIR (off by default)")
-    d = sub.add_parser("demo", help="run a reference solution and save pictures of it")
-    d.add_argument("which", nargs="?", choices=["home", "pick", "thread", "torque"], default="home",
-                   help="home: HOME homing the arm (a GIF); pick: PICK from the feeder (a GIF); "
-                        "thread: THREAD through the openings (a GIF); torque: the chapter 7 "
-                        "controllers (plots and a GIF)")
-    d.add_argument("--seed", type=int, default=None,
-                   help="the layout (default 7 for home, 0 for pick and thread: the docs' GIFs)")
-    d.add_argument("--out", type=Path, default=None,
-                   help="the GIF (default out/WHICH_demo.gif) or folder (torque, default out/torque)")
-    d.add_argument("--every", type=int, default=4, help="home: keep a frame every N steps")
+    d = sub.add_parser("demo", help="replay a reference solution's recorded run and save "
+                       "pictures of it", formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Replay a recorded run of a reference solution and save "
+                       "pictures of it\n(the references stay in the source checkout: the wheel "
+                       "ships their recordings).",
+                       epilog="demos:\n" + "\n".join(f"  {name:<8}{demo.description}"
+                                                     for name, demo in DEMOS.items()))
+    d.add_argument("which", nargs="?", choices=list(DEMOS), default="home",
+                   help="which demo (default home)")
+    d.add_argument("--seed", type=int, default=None, help="the recorded run to replay "
+                   "(default: the docs' own, " + ", ".join(f"{name} {demo.seed}"
+                                                          for name, demo in DEMOS.items()) + ")")
+    d.add_argument("--out", type=Path, default=None, help="the GIF, or torque's folder "
+                   "(default " + ", ".join(str(demo.out) for demo in DEMOS.values()) + ")")
     d.add_argument("--quiet", action="store_true", help="do not print the status line")
     g = sub.add_parser("grade", help="grade a submission; writes Gradescope's results.json")
     g.add_argument("project", help="one of: " + ", ".join(project_names()))
@@ -359,23 +306,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "serve":
         return serve(args)
     if args.command == "demo":
-        if args.which == "torque":
-            from rhino_gym.demo_torque import demo_torque
-
-            for path in demo_torque(args.out or Path("out/torque")):
-                print(f"wrote {path.resolve()}")
-            return 0
-        if args.which in ("pick", "thread"):
-            from importlib import import_module
-
-            module = import_module(f"rhino_gym.demo_{args.which}")
-            path = module.main(args.out or Path(f"out/{args.which}_demo.gif"),
-                               seed=0 if args.seed is None else args.seed)
+        demo = DEMOS[args.which]
+        try:
+            paths = demo.run(args.out or demo.out, demo.seed if args.seed is None else args.seed,
+                             args.quiet)
+        except NoRecording as exc:
+            print(f"rhino-gym demo {demo.name}: {exc}", file=sys.stderr)
+            return 2
+        for path in paths:
             print(f"wrote {Path(path).resolve()}")
-            return 0 if Path(path).exists() else 1
-        path = demo(7 if args.seed is None else args.seed, args.out or Path("out/home_demo.gif"),
-                    args.every, args.quiet)
-        return 0 if path.exists() else 1
+        return 0 if all(Path(path).exists() for path in paths) else 1
     return 2
 
 

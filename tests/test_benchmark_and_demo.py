@@ -34,19 +34,20 @@ def test_throughput_benchmark_short_run_writes_its_figures(tmp_path):
 
 def test_demo_homes_the_arm_and_saves_a_gif(tmp_path, capsys):
     gif = tmp_path / "demo.gif"
-    assert main(["demo", "--seed", "3", "--out", str(gif), "--every", "10"]) == 0
+    assert main(["demo", "--seed", "7", "--out", str(gif)]) == 0
     out = capsys.readouterr().out
-    assert "HOME seed 3: homed" in out and str(gif) in out
+    assert "HOME seed 7: homed" in out and str(gif) in out
     assert "t=" in out and "sw:" in out  # the status line was printed as it went
     frames = imageio.mimread(gif)
     assert len(frames) > 5 and frames[0].shape == (360, 480, 3)
     assert (frames[0] != frames[-1]).any()  # the arm moved
 
 
-@pytest.mark.parametrize("which,verdict", [("pick", "PICK"), ("thread", "THREAD")])
-def test_chapter5_demos_run_the_reference_and_save_a_gif(tmp_path, capsys, which, verdict):
+@pytest.mark.parametrize("which,verdict", [("pick", "PICK seed 0 (stack): done"),
+                                           ("thread", "THREAD seed 0: threaded (3 of 3")])
+def test_chapter5_demos_replay_the_reference_and_save_a_gif(tmp_path, capsys, which, verdict):
     gif = tmp_path / f"{which}.gif"
-    assert main(["demo", which, "--seed", "2", "--out", str(gif)]) == 0
+    assert main(["demo", which, "--seed", "0", "--out", str(gif)]) == 0
     out = capsys.readouterr().out
     assert verdict in out and str(gif.resolve()) in out
     frames = imageio.mimread(gif)

@@ -26,25 +26,40 @@ def test_non_editable_install_makes_home_from_another_folder(tmp_path):
     # the reference solutions stay in the repo: a student cannot import the answers
     assert not [p for p in shipped if "reference" in p or p.endswith("solution.py")
                 or p.endswith(".c")]
-    script = (
-        "import sys, gymnasium\n"
+    # what the demos replay instead: the references' recorded runs, every one
+    recordings = sorted(p.name for p in (REPO / "rhino_gym" / "demos" / "recordings").glob("*"))
+    assert recordings and all(f"rhino_gym/demos/recordings/{name}" in shipped
+                              for name in recordings)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+
+    def run_installed(script: str) -> subprocess.CompletedProcess:
+        """The script in a fresh interpreter in another folder, the installed copy first on
+        sys.path; it fails unless rhino_gym comes from there."""
+        check = ("import rhino_gym\n"
+                 "assert rhino_gym.__file__.startswith(sys.argv[1]), rhino_gym.__file__\n")
+        return subprocess.run([sys.executable, "-I", "-c",
+                               f"import sys; sys.path.insert(0, {str(target)!r}); " +
+                               "exec(compile(sys.argv[2], 'check', 'exec'))", str(target),
+                               "import sys\n" + script + check],
+                              cwd=elsewhere, capture_output=True, text=True)
+
+    out = run_installed(
+        "import gymnasium\n"
         "env = gymnasium.make('rhino_gym:RhinoGym/Home-v0')  # imports the package itself\n"
-        "import rhino_gym\n"
-        "assert rhino_gym.__file__.startswith(sys.argv[1]), rhino_gym.__file__\n"
         "obs, info = env.reset(seed=0)\n"
         "obs, *_ = env.step('IA')\n"
         "assert len(obs) == 1\n"
         "print('ok')\n"
     )
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    out = subprocess.run([sys.executable, "-I", "-c",
-                          f"import sys; sys.path.insert(0, {str(target)!r}); " +
-                          "exec(compile(sys.argv[2], 'check', 'exec'))", str(target), script],
-                         cwd=elsewhere, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().endswith("ok")
-
+    # a demo runs from the installed copy alone (no reference solution there to fall back on)
+    out = run_installed("from rhino_gym.cli import main\n"
+                        "assert main(['demo', 'home', '--out', 'home.gif', '--quiet']) == 0\n")
+    assert out.returncode == 0, out.stderr
+    assert "HOME seed 7: homed" in out.stdout and "warning" not in out.stderr
+    assert (elsewhere / "home.gif").stat().st_size > 10_000
 
 def test_every_package_folder_is_in_the_wheel():
     """A package left out of setup.cfg's list works in an editable install and vanishes from

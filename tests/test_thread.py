@@ -243,9 +243,9 @@ def test_a_thread_program_that_does_nothing_scores_nothing():
 def test_the_demo_writes_a_gif_of_the_reference_threading(tmp_path, capsys):
     from PIL import Image
 
-    from rhino_gym.demo_thread import main
+    from rhino_gym.demos.thread import run
 
-    path = main(tmp_path / "thread.gif")
+    [path] = run(tmp_path / "thread.gif", seed=0, quiet=True)
     assert "threaded (3 of 3, 0 touches)" in capsys.readouterr().out
     with Image.open(path) as gif:
         assert gif.n_frames > 50 and gif.size == (320, 240)

@@ -1,0 +1,92 @@
+"""`rhino-gym demo thread`: the THREAD reference passing the rod through the openings, as a GIF.
+
+Replays the recorded run of the THREAD reference program (projects/thread/reference:
+straight lines by bounded deviation, streamed as relative moves) on the grader's kind of
+SimDevice for Thread-v0 (fast mode, line time counted, the task watching every servo
+period) over a DeviceLine; the device's after_period hook draws a frame every few periods
+from a camera aimed at the board, with a caption of the sim time, the openings threaded and
+the touches. Seed 0 is docs/thread_demo.gif.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from rhino_gym.demos.recording import TIME_DIGITS, load, report_outcome, replay_on_device
+from rhino_gym.render import draw_status, save_gif
+from rhino_gym.serial.device import SimDevice
+from rhino_gym.sim.camera import FilmCamera
+
+DESCRIPTION = "THREAD passing a rod through three openings along straight lines (a GIF)"
+ENV = "RhinoGym/Thread-v0"
+SEED = 0
+CM = 0.01
+SIZE = (320, 240)  # GIF pixels: small enough for a few hundred KB
+EYE = np.array([-10.0, -50.0, 65.0])  # cm: the camera, behind and to the right of the base
+FRAME_EVERY = 15  # servo periods between frames (0.25 s of sim time)
+FPS = 10  # the GIF plays at 2.5 times the sim's speed
+
+
+def make_device(seed: int) -> SimDevice:
+    """The device the reference is recorded on and replayed on."""
+    return SimDevice.for_env(ENV, seed=seed, mode="fast")
+
+
+def outcome(device: SimDevice) -> dict:
+    """What the demo reports of a run: threaded or not, how many openings, how many touches."""
+    tracker = device.task.tracker
+    return {"success": bool(device.task.is_success()), "threaded": tracker.next,
+            "openings": len(tracker.openings), "touches": len(tracker.touches),
+            "time": round(device.rig.time, TIME_DIGITS)}
+
+
+def camera(task) -> FilmCamera:
+    """Looking down at the board from above the arm's right shoulder, so every frame shows
+    its hole and the rod is seen going in."""
+    centres = np.array([opening.centre for opening in task.board.openings])
+    return FilmCamera(eye=tuple(EYE * CM), target=tuple(centres.mean(axis=0) * CM), fov=42.0,
+                      size=SIZE)
+
+
+def _frame(task, film: FilmCamera) -> np.ndarray:
+    tracker = task.tracker
+    caption = (f"THREAD t={task.rig.time:5.1f}s  threaded {tracker.next}/{len(tracker.openings)}"
+               f"  touches {len(tracker.touches)}")
+    return draw_status(film.shoot(task.rig.world.client), caption)
+
+
+def replay(recording: dict) -> tuple[list[np.ndarray], dict]:
+    """A recorded run: its frames and its outcome."""
+    device = make_device(recording["seed"])
+    try:
+        task = device.task
+        film = camera(task)
+        frames = [_frame(task, film)]
+        periods = [0]
+
+        def draw() -> None:
+            periods[0] += 1
+            if periods[0] % FRAME_EVERY == 0:
+                frames.append(_frame(task, film))
+
+        device.after_period = draw
+        replay_on_device(device, recording)
+        return frames, outcome(device)
+    finally:
+        device.close()
+
+
+def verdict(seed: int, result: dict) -> str:
+    state = "threaded" if result["success"] else "NOT threaded"
+    return (f"THREAD seed {seed}: {state} ({result['threaded']} of {result['openings']}, "
+            f"{result['touches']} touches)")
+
+
+def run(out: Path, seed: int = SEED, quiet: bool = False) -> list[Path]:
+    """Write the GIF of the recorded run on `seed`'s board to `out`; returns [its path]."""
+    recording = load("thread", seed)
+    frames, result = replay(recording)
+    path = save_gif(frames, out, fps=FPS)
+    report_outcome(recording, result, verdict(seed, result))
+    return [path]
