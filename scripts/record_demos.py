@@ -94,7 +94,7 @@ def record_thread(seed: int) -> dict:
         solve(line, job(seed)[0])
         line.wait(1.0)  # the demo shows a second more: the rod through the last opening
         return session("thread", seed, thread.ENV, "device", line.sends, device.rig.time,
-                       thread.outcome(device))
+                       thread.outcome(device.task))
     finally:
         device.close()
 

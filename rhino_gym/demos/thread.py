@@ -33,12 +33,13 @@ def make_device(seed: int) -> SimDevice:
     return SimDevice.for_env(ENV, seed=seed, mode="fast")
 
 
-def outcome(device: SimDevice) -> dict:
-    """What the demo reports of a run: threaded or not, how many openings, how many touches."""
-    tracker = device.task.tracker
-    return {"success": bool(device.task.is_success()), "threaded": tracker.next,
+def outcome(task) -> dict:
+    """What the demo reports of a run (the device's task as it ended): threaded or not, how
+    many openings, how many touches, when."""
+    tracker = task.tracker
+    return {"success": bool(task.is_success()), "threaded": tracker.next,
             "openings": len(tracker.openings), "touches": len(tracker.touches),
-            "time": round(device.rig.time, TIME_DIGITS)}
+            "time": round(task.rig.time, TIME_DIGITS)}
 
 
 def camera(task) -> FilmCamera:
@@ -72,7 +73,7 @@ def replay(recording: dict) -> tuple[list[np.ndarray], dict]:
 
         device.after_period = draw
         replay_on_device(device, recording)
-        return frames, outcome(device)
+        return frames, outcome(task)
     finally:
         device.close()
 
