@@ -12,9 +12,8 @@ from pathlib import Path
 import gymnasium
 import numpy as np
 
-from rhino_gym.demos.recording import TIME_DIGITS, load, report_outcome, replay_on_env
+from rhino_gym.demos.recording import TIME_DIGITS, replay_on_env, replay_to_gif
 from rhino_gym.envs.line import EnvLine
-from rhino_gym.render import save_gif
 
 DESCRIPTION = "HOME finding every limit switch from an unknown pose (a GIF)"
 ENV = "RhinoGym/Home-v0"
@@ -64,8 +63,7 @@ def verdict(seed: int, result: dict) -> str:
 
 def run(out: Path, seed: int = SEED, quiet: bool = False) -> list[Path]:
     """Write the GIF of the recorded run on `seed` to `out`; returns [its path]."""
-    recording = load("home", seed)
-    frames, result = replay(recording, quiet)
-    path = save_gif(frames, out, fps=FPS)
-    report_outcome(recording, result, verdict(seed, result))
-    return [path]
+    def replay_printing(recording: dict) -> tuple[list[np.ndarray], dict]:
+        return replay(recording, quiet)
+
+    return replay_to_gif("home", out, seed, replay_printing, verdict, FPS)

@@ -12,9 +12,9 @@ from pathlib import Path
 import gymnasium
 import numpy as np
 
-from rhino_gym.demos.recording import TIME_DIGITS, load, report_outcome, replay_on_env
+from rhino_gym.demos.recording import TIME_DIGITS, replay_on_env, replay_to_gif
 from rhino_gym.envs.line import EnvLine
-from rhino_gym.render import draw_status, save_gif
+from rhino_gym.render import draw_status
 from rhino_gym.sim.camera import FilmCamera
 
 DESCRIPTION = "PICK taking three blocks from the gravity feeder to a row or a stack (a GIF)"
@@ -76,8 +76,4 @@ def verdict(seed: int, result: dict) -> str:
 
 def run(out: Path, seed: int = SEED, quiet: bool = False) -> list[Path]:
     """Write the GIF of the recorded run on `seed` to `out`; returns [its path]."""
-    recording = load("pick", seed)
-    frames, result = replay(recording)
-    path = save_gif(frames, out, fps=FPS)
-    report_outcome(recording, result, verdict(seed, result))
-    return [path]
+    return replay_to_gif("pick", out, seed, replay, verdict, FPS)

@@ -28,6 +28,7 @@ from typing import Callable
 import gymnasium
 
 from rhino_gym.envs.line import EnvLine
+from rhino_gym.render import save_gif
 from rhino_gym.serial.device import SimDevice
 from rhino_gym.serial.inprocess import DeviceLine
 
@@ -130,10 +131,22 @@ def report_outcome(recording: dict, outcome: dict, verdict: str) -> None:
               file=sys.stderr)
 
 
+def replay_to_gif(demo: str, out: Path, seed: int,
+                  replay: Callable[[dict], tuple[list, dict]],
+                  verdict: Callable[[int, dict], str], fps: int) -> list[Path]:
+    """A GIF demo's run: load its recording of `seed`, `replay(recording)` to (frames,
+    outcome), write the frames to `out`, report the verdict; returns [the GIF's path]."""
+    recording = load(demo, seed)
+    frames, result = replay(recording)
+    path = save_gif(frames, out, fps=fps)
+    report_outcome(recording, result, verdict(seed, result))
+    return [path]
+
+
 def source_folder() -> Path:
     """Where the recordings are in a source checkout (the recorder writes them there)."""
     return Path(__file__).resolve().parent / RECORDINGS
 
 
 __all__ = ["NoRecording", "TIME_DIGITS", "load", "recorded_seeds", "dumps", "replay_on_env",
-           "replay_on_device", "report_outcome", "file_name", "source_folder"]
+           "replay_on_device", "replay_to_gif", "report_outcome", "file_name", "source_folder"]

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from rhino_gym.demos.recording import TIME_DIGITS, load, report_outcome, replay_on_device
-from rhino_gym.render import draw_status, save_gif
+from rhino_gym.demos.recording import TIME_DIGITS, replay_on_device, replay_to_gif
+from rhino_gym.render import draw_status
 from rhino_gym.serial.device import SimDevice
 from rhino_gym.sim.camera import FilmCamera
 
@@ -86,8 +86,4 @@ def verdict(seed: int, result: dict) -> str:
 
 def run(out: Path, seed: int = SEED, quiet: bool = False) -> list[Path]:
     """Write the GIF of the recorded run on `seed`'s board to `out`; returns [its path]."""
-    recording = load("thread", seed)
-    frames, result = replay(recording)
-    path = save_gif(frames, out, fps=FPS)
-    report_outcome(recording, result, verdict(seed, result))
-    return [path]
+    return replay_to_gif("thread", out, seed, replay, verdict, FPS)
