@@ -7,7 +7,6 @@ from pathlib import Path
 
 import rhino_gym  # noqa: F401  (registers the envs)
 from rhino_gym.demos import DEMOS
-from rhino_gym.demos.recording import NoRecording
 from rhino_gym.serial.linetime import BAUD_RATES
 from rhino_gym.workcells import WORKCELL_DIR
 
@@ -306,6 +305,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "serve":
         return serve(args)
     if args.command == "demo":
+        from rhino_gym.demos.recording import NoRecording
+
         demo = DEMOS[args.which]
         try:
             paths = demo.run(args.out or demo.out, demo.seed if args.seed is None else args.seed,

@@ -102,9 +102,9 @@ def record_thread(seed: int) -> dict:
 def record_torque(seed: int) -> dict:
     from rhino_gym.projects.torque.reference import solution
 
-    if seed != torque.SEED:
+    if seed != DEMOS["torque"].seed:
         raise ValueError(f"the torque demo's start and goal are fixed: its one seed is "
-                         f"{torque.SEED}, not {seed}")
+                         f"{DEMOS['torque'].seed}, not {seed}")
     path = torque.reference_path()
     targets = {"pid": lambda t: (torque.GOAL,), "pd_gravity": lambda t: (torque.GOAL,),
                "computed_torque": lambda t: (path.position(t), path.velocity(t),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import importlib.abc
+import inspect
 import math
 import re
 import sys
@@ -46,8 +47,9 @@ def recorder():
 def test_the_registry_names_one_module_a_demo_with_one_signature():
     assert list(DEMOS) == ["home", "pick", "thread", "torque"]
     for name, demo in DEMOS.items():
-        assert demo.run is MODULES[name].run
-        assert list(demo.run.__annotations__) == ["out", "seed", "quiet", "return"]
+        signature = inspect.signature(MODULES[name].run)
+        assert list(signature.parameters) == ["out", "seed", "quiet"], name
+        assert signature == inspect.signature(demo.run)
         assert demo.seed in recorded_seeds(name)
 
 
@@ -100,6 +102,8 @@ def first_difference(fresh: dict, shipped: dict) -> str:
     """Where a recording made now first differs from the shipped one (for the message)."""
     for key in sorted(set(fresh) | set(shipped)):
         a, b = fresh.get(key), shipped.get(key)
+        if a != b and isinstance(a, dict) and isinstance(b, dict):
+            return f"{key}.{first_difference(a, b)}"
         if a != b and isinstance(a, list) and isinstance(b, list):
             index = next((i for i, (x, y) in enumerate(zip(a, b)) if x != y), min(len(a), len(b)))
             return f"{key}[{index}]: {a[index:index + 1]} now, {b[index:index + 1]} shipped"
@@ -114,8 +118,6 @@ def test_recording_the_reference_today_gives_the_shipped_recording(name, recorde
     the line changed, record again (python scripts/record_demos.py NAME)."""
     seed = DEMOS[name].seed
     fresh, shipped = recorder.record(name, seed), load(name, seed)
-    if name == "torque":
-        fresh, shipped = fresh["torques"], shipped["torques"]
     assert fresh == shipped, first_difference(fresh, shipped)
 
 
@@ -144,7 +146,8 @@ def test_the_demos_import_no_reference_solution():
                 names = [node.module or ""] + [f"{node.module}.{a.name}" for a in node.names]
             elif isinstance(node, ast.Call) and ast.unparse(node.func).split(".")[-1] in (
                     "import_module", "__import__"):
-                names = [ast.unparse(node)]
+                own = node.args and ast.unparse(node.args[0]).startswith("f'{__name__}.")
+                names = [] if own else [ast.unparse(node)]  # a demo of its own package only
             found += [f"{path.name}:{node.lineno} {name}" for name in names
                       if "reference" in name or "(" in name]
     assert found == []

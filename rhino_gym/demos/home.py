@@ -15,9 +15,7 @@ import numpy as np
 from rhino_gym.demos.recording import TIME_DIGITS, replay_on_env, replay_to_gif
 from rhino_gym.envs.line import EnvLine
 
-DESCRIPTION = "HOME finding every limit switch from an unknown pose (a GIF)"
 ENV = "RhinoGym/Home-v0"
-SEED = 7
 EVERY = 4  # env steps between frames
 FPS = 10
 
@@ -61,7 +59,7 @@ def verdict(seed: int, result: dict) -> str:
             f"({result['steps']} steps)")
 
 
-def run(out: Path, seed: int = SEED, quiet: bool = False) -> list[Path]:
+def run(out: Path, seed: int, quiet: bool) -> list[Path]:
     """Write the GIF of the recorded run on `seed` to `out`; returns [its path]."""
     def replay_printing(recording: dict) -> tuple[list[np.ndarray], dict]:
         return replay(recording, quiet)

@@ -17,9 +17,7 @@ from rhino_gym.envs.line import EnvLine
 from rhino_gym.render import draw_status
 from rhino_gym.sim.camera import FilmCamera
 
-DESCRIPTION = "PICK taking three blocks from the gravity feeder to a row or a stack (a GIF)"
 ENV = "RhinoGym/Pick-v0"
-SEED = 0
 EVERY = 12  # env steps between frames
 FPS = 12
 CAMERA = FilmCamera(eye=(0.74, -0.06, 0.46), target=(0.21, -0.01, 0.11), fov=52.0,
@@ -74,6 +72,6 @@ def verdict(seed: int, result: dict) -> str:
             f"{result['time']:.1f} s of sim time, {result['placed']} of 3 placed")
 
 
-def run(out: Path, seed: int = SEED, quiet: bool = False) -> list[Path]:
+def run(out: Path, seed: int, quiet: bool) -> list[Path]:
     """Write the GIF of the recorded run on `seed` to `out`; returns [its path]."""
     return replay_to_gif("pick", out, seed, replay, verdict, FPS)

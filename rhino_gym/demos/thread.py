@@ -18,9 +18,7 @@ from rhino_gym.render import draw_status
 from rhino_gym.serial.device import SimDevice
 from rhino_gym.sim.camera import FilmCamera
 
-DESCRIPTION = "THREAD passing a rod through three openings along straight lines (a GIF)"
 ENV = "RhinoGym/Thread-v0"
-SEED = 0
 CM = 0.01
 SIZE = (320, 240)  # GIF pixels: small enough for a few hundred KB
 EYE = np.array([-10.0, -50.0, 65.0])  # cm: the camera, behind and to the right of the base
@@ -84,6 +82,6 @@ def verdict(seed: int, result: dict) -> str:
             f"{result['touches']} touches)")
 
 
-def run(out: Path, seed: int = SEED, quiet: bool = False) -> list[Path]:
+def run(out: Path, seed: int, quiet: bool) -> list[Path]:
     """Write the GIF of the recorded run on `seed`'s board to `out`; returns [its path]."""
     return replay_to_gif("thread", out, seed, replay, verdict, FPS)

@@ -22,8 +22,6 @@ from rhino_gym.render import save_gif
 from rhino_gym.sim import TorqueArm
 from rhino_gym.trajectory import quintic
 
-DESCRIPTION = "TORQUE: PID, PD-gravity and computed torque on the planar arm (plots and a GIF)"
-SEED = 0
 ROBOT = "planar2"
 START = np.array([-math.pi / 2 - 0.6, 0.5])  # rad: left of hanging down, elbow bent
 GOAL = np.array([-math.pi / 2 + 0.5, -0.4])
@@ -84,7 +82,7 @@ def verdict(seed: int, result: dict) -> str:
     return f"TORQUE seed {seed}: {SECONDS:g} s each; last error from the goal (deg): {errors}"
 
 
-def run(out: Path, seed: int = SEED, quiet: bool = False) -> list[Path]:
+def run(out: Path, seed: int, quiet: bool) -> list[Path]:
     """Write the plots and the GIF into the folder `out`; return their paths."""
     recording = load("torque", seed)
     try:
