@@ -1,5 +1,6 @@
 """The PyBullet side: the workcell world, the servo loop, the Rig that joins them to a controller,
-and a torque-driven arm for the robots without a Mark III."""
+and a torque-driven arm for the robots without a Mark III; the camera's renderers (camera/) and
+the GUI's keyboard (gui.py). The only package that imports PyBullet (tests/test_layers.py)."""
 from rhino_gym.sim.rig import JournalEntry, Layout, Record, Rig, servo_substeps
 from rhino_gym.sim.servo import ServoLoop
 from rhino_gym.sim.torque_arm import TorqueArm
