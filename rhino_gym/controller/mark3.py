@@ -18,6 +18,9 @@ Choices of this project, documented because the book leaves them open:
   (a one-count jitter of a finger squeezing a block is still a stall). A stall held `thermal_limit` s
   more is a thermal fault: the motor is switched off until `aX`, a move on that
   channel, or `QA`.
+* The input lines belong to the workcell, not to the controller: `wire_inputs`
+  sets their levels (the sim does, from the workcell file, at every reset) and
+  `QA` leaves them as they are, as it leaves the limit switches.
 """
 from __future__ import annotations
 
@@ -85,7 +88,7 @@ class MarkIII:
         self.tally: dict[str, int] = {}  # events reported, by kind
         self.event_total = 0  # events reported since construction (the deque keeps the last few)
         self.switch_closed = [False] * 8  # set by the sim; index by channel
-        self.inputs = [1] * 8  # levels of inputs 1..8; 1 = open
+        self.inputs = [1] * 8  # levels of inputs 1..8; 1 = open (wired by the workcell)
         self.reset_all()
         self.time = 0.0
         self._handlers = {Move: self._move, Question: self._question, Stop: self._stop,
@@ -94,10 +97,19 @@ class MarkIII:
 
     # -- state -------------------------------------------------------------------------------
     def reset_all(self) -> None:
-        """Power-on state: counters zero, outputs low, ports off, no faults."""
+        """Power-on state: counters zero, outputs low, ports off, no faults (the input lines
+        are the workcell's: untouched)."""
         self.channels = [ChannelState() for _ in CHANNELS]
         self.outputs = [False] * 8
         self.aux = [False, False]
+
+    def wire_inputs(self, levels: Sequence[int]) -> None:
+        """The levels of input lines 1..8 (1 = open / high, 0 = closed / low), as the workcell
+        wires them; JA and KA read them, and no command changes them."""
+        levels = list(levels)
+        if len(levels) != len(self.inputs) or any(level not in (0, 1) for level in levels):
+            raise ValueError(f"input levels are {len(self.inputs)} values of 0 or 1, got {levels}")
+        self.inputs = [int(level) for level in levels]
 
     def error(self, channel: str) -> int:
         return self.channels[CHANNEL_INDEX[channel]].error

@@ -94,6 +94,7 @@ class Rig:
             channels += self.robot.gripper.channel
         self.controller = MarkIII(channels, ServoTiming(servo.stall_min_error, servo.stall_detect,
                                                         servo.thermal_limit))
+        self.controller.wire_inputs(self.workcell.inputs)
         self.world.set_arm(self.robot.q_home)
         self.servo = ServoLoop(self.world, self.controller, self.substeps)
         self.status_options = StatusOptions()
@@ -122,6 +123,7 @@ class Rig:
         self.world.set_arm(layout.q, layout.finger)
         self.servo.tool_force = (0.0, 0.0, 0.0)
         self.controller.reset_all()
+        self.controller.wire_inputs(self.workcell.inputs)  # the workcell's, as the file says
         self.controller.time = 0.0
         self.controller.clear_events()
         self._events_seen = 0

@@ -164,7 +164,7 @@ class WorkcellSpec:
     table: Table
     blocks: tuple[Block, ...]
     camera: Camera
-    inputs: tuple[int, ...]
+    inputs: tuple[int, ...]  # levels of input lines 1..8 (1 = open): what JA and KA read
     feeders: tuple[Feeder, ...] = ()
 
 
@@ -313,9 +313,10 @@ def load_workcell(name_or_path: str | Path = "default") -> WorkcellSpec:
     levels = [1] * 8
     if "inputs" in top.table:
         i = top.sub("inputs")
-        levels = [int(v) for v in i.numbers("levels", 8)]
-        if any(v not in (0, 1) for v in levels):
-            raise i.error("levels", "each input level must be 0 or 1")
+        given = i.numbers("levels", 8)
+        if any(v not in (0, 1) for v in given):
+            raise i.error("levels", f"each input level must be 0 or 1, got {given}")
+        levels = [int(v) for v in given]
     listed = top.table.get("feeders", [])
     if not isinstance(listed, list) or not all(isinstance(raw, dict) for raw in listed):
         raise top.error("feeders", "must be an array of tables: write [[feeders]] for each")
