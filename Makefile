@@ -1,5 +1,6 @@
-# Two commands do everything on a fresh machine: `make demo` and `make test`.
-# Both create the virtual environment when it is missing.
+# Two commands do everything on a fresh machine: `make demo` and `make test` (the fast tier:
+# every test not marked slow, in a few minutes). `make test-all` runs every test, here and in
+# the Ray venv: what CI runs (.ci/run). Each creates the virtual environments it needs.
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -8,8 +9,11 @@ STAMP := $(VENV)/.installed-$(shell cat setup.cfg pyproject.toml | cksum | cut -
 RAY_VENV ?= .venv-ray
 RAY_PY := $(RAY_VENV)/bin/python
 RAY_STAMP := $(RAY_VENV)/.installed-$(shell cat setup.cfg pyproject.toml | cksum | cut -d' ' -f1)
+# The tiers: pytest markers registered in setup.cfg; tests/test_tiers.py checks this target's -m.
+PYTEST := -m pytest -q -p no:cacheprovider --durations=15
+WORKERS ?= 2
 
-.PHONY: demo test bench baseline venv ray-venv clean
+.PHONY: demo test test-all bench baseline venv ray-venv clean
 
 venv: $(STAMP)
 
@@ -25,16 +29,22 @@ ray-venv: $(RAY_STAMP)
 $(RAY_STAMP): setup.cfg pyproject.toml
 	test -x $(RAY_PY) || $(PYTHON) -m venv $(RAY_VENV)
 	$(RAY_PY) -m pip install --quiet --upgrade pip
-	$(RAY_PY) -m pip install --quiet -e '.[ray]'
+	$(RAY_PY) -m pip install --quiet -e '.[test,ray]'
 	rm -f $(RAY_VENV)/.installed-*
 	touch $(RAY_STAMP)
 
 demo: $(STAMP)
 	$(PY) -m rhino_gym.cli demo
 
-test: $(STAMP) $(RAY_STAMP)
-	$(PY) -m pytest -q -p no:cacheprovider
-	$(RAY_PY) -m pytest -q -p no:cacheprovider tests/test_ray.py
+test: $(STAMP)
+	$(PY) $(PYTEST) -n $(WORKERS) -m "not slow"
+
+# Everything in .venv; then the fast tier and Ray's own test in the Ray venv (gymnasium 1.2.2).
+# tests/test_ray.py runs alone: it starts a Ray instance on both cores.
+test-all: $(STAMP) $(RAY_STAMP)
+	$(PY) $(PYTEST) -n $(WORKERS)
+	$(RAY_PY) $(PYTEST) -n $(WORKERS) -m "not slow"
+	$(RAY_PY) $(PYTEST) tests/test_ray.py
 
 bench: $(STAMP) $(RAY_STAMP)
 	$(PY) -m pip install --quiet -e '.[bench]'

@@ -102,3 +102,10 @@ def grade_seeds(project: str, path: Path, seeds, measure=None) -> dict[int, tupl
     with ProcessPoolExecutor(max_workers=max(1, min(2, os.cpu_count() or 1))) as pool:
         results = pool.map(_grade_one, [(project, str(path), seed, measure) for seed in seeds])
         return dict(zip(seeds, results))
+
+
+def seed_sweep(count: int = 50) -> list:
+    """Seeds 0..count-1 as two parameters of one sweep: seed 0 in the fast tier (make test),
+    the others marked slow (make test-all runs both)."""
+    return [pytest.param(range(1), id="seed0"),
+            pytest.param(range(1, count), id=f"seeds1-{count - 1}", marks=pytest.mark.slow)]

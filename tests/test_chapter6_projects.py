@@ -11,7 +11,7 @@ from rhino_gym.grading.inprocess import grade_in_process
 from rhino_gym.grading.report import load_submission
 from rhino_gym.projects.rate import checker as rate_checker
 from rhino_gym.projects.stiff import checker as stiff_checker
-from conftest import module_of
+from conftest import module_of, seed_sweep
 
 REPO = Path(__file__).resolve().parents[1]
 SUBMISSIONS = Path(__file__).parent / "submissions"
@@ -30,9 +30,10 @@ def grade_rate_in_process(program, seed: int):
     return grade_in_process("rate", program, seed)
 
 
-def test_rate_reference_scores_full_marks_on_50_seeds():
+@pytest.mark.parametrize("seeds", seed_sweep())
+def test_rate_reference_scores_full_marks_on_50_seeds(seeds):
     program = module_of(REPO / "projects/rate/reference/solution.py", "rate_reference")
-    scores = {seed: grade_rate_in_process(program, seed).score for seed in range(50)}
+    scores = {seed: grade_rate_in_process(program, seed).score for seed in seeds}
     assert all(score == 10 for score in scores.values()), scores
 
 
@@ -78,9 +79,10 @@ def test_the_singular_chord_passes_near_the_base_axis():
         assert rate_checker.CHORD_OFFSET[0] - 0.01 <= nearest <= rate_checker.CHORD_OFFSET[1] + 0.01
 
 
-def test_stiff_reference_scores_full_marks_on_50_seeds():
+@pytest.mark.parametrize("seeds", seed_sweep())
+def test_stiff_reference_scores_full_marks_on_50_seeds(seeds):
     module = load_submission(REPO / "projects/stiff/reference/solution.py")
-    scores = {seed: stiff_checker.check(module, seed).score for seed in range(50)}
+    scores = {seed: stiff_checker.check(module, seed).score for seed in seeds}
     assert all(score == 10 for score in scores.values()), scores
 
 

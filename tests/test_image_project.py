@@ -17,6 +17,8 @@ from rhino_gym.projects.image import checker
 from rhino_gym.projects.image.scenes import ARM_AWAY, SHIFT, TURN, material, reference_regions
 from rhino_gym.vision import PinholeCamera
 
+from conftest import seed_sweep
+
 REPO = Path(__file__).resolve().parents[1]
 SUBMISSIONS = Path(__file__).parent / "submissions"
 REFERENCE = REPO / "projects" / "image" / "reference" / "solution.py"
@@ -38,9 +40,10 @@ def by_name(report) -> dict:
     return {t.name: t for t in report.tests}
 
 
-def test_the_reference_scores_full_marks_on_50_seeds():
+@pytest.mark.parametrize("seeds", seed_sweep())
+def test_the_reference_scores_full_marks_on_50_seeds(seeds):
     module = load_submission(REFERENCE)
-    scores = {seed: checker.check(module, seed).score for seed in range(50)}
+    scores = {seed: checker.check(module, seed).score for seed in seeds}
     assert all(score == 10 for score in scores.values()), scores
 
 

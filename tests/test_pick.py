@@ -13,7 +13,7 @@ import pytest
 from rhino_gym.datafile import DataFileError
 from rhino_gym.envs.pick import PickTask, yaw_error
 from rhino_gym.grading.inprocess import grade_in_process
-from conftest import grade_seeds, module_of
+from conftest import grade_seeds, module_of, seed_sweep
 from rhino_gym.projects.pick import checker
 from rhino_gym.serial import SimDevice
 from rhino_gym.serial.inprocess import DeviceLine
@@ -303,10 +303,11 @@ def _cycle_and_speeds(device, context) -> dict:
     return {"cycle": task.fill_times[-1], "speed_gap": float(np.abs(speeds - true[:len(speeds)]).max())}
 
 
-def test_pick_reference_scores_full_marks_on_50_seeds():
+@pytest.mark.parametrize("seeds", seed_sweep())
+def test_pick_reference_scores_full_marks_on_50_seeds(seeds):
     """The reference through the in-process grader (the sandboxed one runs it at seed 11 in
     test_grader.py); the tip speeds from the encoder counts agree with the true tip's."""
-    results = grade_seeds("pick", REPO / "projects/pick/reference/solution.py", range(50),
+    results = grade_seeds("pick", REPO / "projects/pick/reference/solution.py", seeds,
                           _cycle_and_speeds)
     assert all(score == 10 for score, _ in results.values()), {s: r[0] for s, r in results.items()}
     assert max(kept["cycle"] for _, kept in results.values()) < checker.CYCLE_FULL

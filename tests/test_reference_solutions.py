@@ -7,6 +7,8 @@ from rhino_gym.envs.line import EnvLine
 from rhino_gym.projects.grasp.reference.solution import grasp
 from rhino_gym.projects.home.reference.solution import home
 
+from conftest import seed_sweep
+
 
 class CheckedLine(EnvLine):
     """An EnvLine that insists every command the solution sends is accepted."""
@@ -21,10 +23,11 @@ class CheckedLine(EnvLine):
 
 @pytest.mark.parametrize("env_id,solve", [("RhinoGym/Grasp-v0", grasp),
                                           ("RhinoGym/Home-v0", home)])
-def test_reference_solution_succeeds_on_50_seeds(make_env, env_id, solve):
+@pytest.mark.parametrize("seeds", seed_sweep())
+def test_reference_solution_succeeds_on_50_seeds(make_env, env_id, solve, seeds):
     env = make_env(env_id)
     failures = []
-    for seed in range(50):
+    for seed in seeds:
         env.reset(seed=seed)
         line = CheckedLine(env)
         solve(line)

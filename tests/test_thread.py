@@ -16,7 +16,7 @@ from rhino_gym.envs import thread
 from rhino_gym.grading.inprocess import grade_in_process
 from rhino_gym.kinematics import Status, inverse_kinematics_batch
 from rhino_gym.projects.thread import checker
-from conftest import module_of
+from conftest import module_of, seed_sweep
 
 REPO = Path(__file__).resolve().parents[1]
 SUBMISSIONS = Path(__file__).parent / "submissions"
@@ -183,7 +183,8 @@ def test_thread_arguments_are_checked(make_env):
 
 
 # -- the project -------------------------------------------------------------------------------
-def test_thread_reference_threads_50_seeds_without_a_touch(reference):
+@pytest.mark.parametrize("seeds", seed_sweep())
+def test_thread_reference_threads_50_seeds_without_a_touch(reference, seeds):
     worst = []
 
     def keep(device, context):
@@ -192,9 +193,9 @@ def test_thread_reference_threads_50_seeds_without_a_touch(reference):
         worst.append(tracker.threaded[-1])
 
     scores = {seed: grade_in_process("thread", reference, seed, keep=keep).score
-              for seed in range(50)}
+              for seed in seeds}
     assert all(score == 10 for score in scores.values()), scores
-    assert len(worst) == 50 and max(worst) < checker.TIME_LIMIT
+    assert len(worst) == len(seeds) and max(worst) < checker.TIME_LIMIT
 
 
 def test_a_joint_space_move_through_an_opening_touches_its_frame_and_is_told(tmp_path):

@@ -13,6 +13,8 @@ from rhino_gym.grading.grader import grade
 from rhino_gym.grading.report import load_submission
 from rhino_gym.projects.torque import checker
 
+from conftest import seed_sweep
+
 REPO = Path(__file__).resolve().parents[1]
 REFERENCE = REPO / "projects" / "torque" / "reference" / "solution.py"
 SUBMISSIONS = Path(__file__).parent / "submissions"
@@ -50,11 +52,12 @@ def policy(solution, env, obs):
     return np.asarray(solution.pd_gravity(t, q, qd, q_d), np.float32)
 
 
-def test_pd_gravity_regulates_and_computed_torque_tracks_on_50_seeds():
+@pytest.mark.parametrize("seeds", seed_sweep())
+def test_pd_gravity_regulates_and_computed_torque_tracks_on_50_seeds(seeds):
     solution = load_submission(REFERENCE)
     env = gymnasium.make("RhinoGym/Torque-v0", normalize_actions=False)  # torques in N m
     failures = []
-    for seed in range(50):
+    for seed in seeds:
         obs, info = env.reset(seed=seed)
         done = False
         while not done:

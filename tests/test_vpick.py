@@ -18,7 +18,7 @@ from rhino_gym.envs.vpick import (
 )
 from rhino_gym.grading.grader import grade
 from rhino_gym.grading.inprocess import grade_in_process
-from conftest import grade_seeds, module_of
+from conftest import grade_seeds, module_of, seed_sweep
 from rhino_gym.projects.vpick import checker
 from rhino_gym.robots import load_robot
 from rhino_gym.serial import SimDevice
@@ -223,8 +223,9 @@ def test_the_job_names_the_envs_block_and_target_and_hides_the_layout(make_env):
             assert f"{x:.2f} {y:.2f}" not in text and f"{x:.1f} {y:.1f}" not in text
 
 
-def test_reference_scores_full_marks_on_50_seeds():
-    scores = {seed: score for seed, (score, _) in grade_seeds("vpick", REFERENCE, range(50)).items()}
+@pytest.mark.parametrize("seeds", seed_sweep())
+def test_reference_scores_full_marks_on_50_seeds(seeds):
+    scores = {seed: score for seed, (score, _) in grade_seeds("vpick", REFERENCE, seeds).items()}
     assert all(score == 10 for score in scores.values()), scores
 
 
