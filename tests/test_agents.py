@@ -123,6 +123,7 @@ def sac_her(tmp_path_factory):
     return result
 
 
+@pytest.mark.slow
 def test_sac_her_trains_saves_its_curve_and_metadata(sac_her):
     out = Path(sac_her.out_dir)
     assert sac_her.timesteps == 300 and sac_her.algo == "sac"
@@ -142,6 +143,7 @@ def test_sac_her_trains_saves_its_curve_and_metadata(sac_her):
     assert infer_algo(out / "model.zip") == "sac"  # without model.json too
 
 
+@pytest.mark.slow
 def test_sac_her_loads_with_its_env_and_evaluates_deterministically(sac_her, tmp_path):
     gif = tmp_path / "episode.gif"
     first = evaluate(sac_her.model_path, GOAL_ENV, episodes=3, gif=gif)
@@ -158,6 +160,7 @@ def test_sac_her_loads_with_its_env_and_evaluates_deterministically(sac_her, tmp
     assert first["gif_episode"]["return"] == first["per_episode"][0]["return"]
 
 
+@pytest.mark.slow
 def test_ppo_on_a_state_env_trains_loads_and_evaluates(tmp_path):
     result = train("RhinoGym/Home-v0", "ppo", seed=1, timesteps=256, out_dir=tmp_path,
                    eval_episodes=2, progress_bar=False, threads=1, n_envs=2, n_steps=64,
@@ -210,6 +213,7 @@ def test_a_missing_model_is_a_clear_error(tmp_path):
 
 # -- the CLI -----------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_cli_train_then_evaluate_end_to_end(tmp_path):
     run = tmp_path / "run"
     train_cmd = [sys.executable, "-m", "rhino_gym.cli", "train", GOAL_ENV, "--timesteps", "80",

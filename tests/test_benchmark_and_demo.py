@@ -46,6 +46,7 @@ def test_demo_homes_the_arm_and_saves_a_gif(tmp_path, capsys):
     assert (frames[0] != frames[-1]).any()  # the arm moved
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("which,verdict", [("pick", "PICK"), ("thread", "THREAD")])
 def test_chapter5_demos_run_the_reference_and_save_a_gif(tmp_path, capsys, which, verdict):
     gif = tmp_path / f"{which}.gif"
@@ -88,6 +89,7 @@ def test_a_gif_plays_at_its_frame_rate(tmp_path):
         assert gif.n_frames == 3 and gif.info["duration"] == 50
 
 
+@pytest.mark.slow
 def test_vector_env_benchmark_short_run_measures_every_method_at_1_and_2_workers(tmp_path):
     """A short real run (worker processes and all): every method's steps/s at 1 and 2
     workers, the speed-up computed from them, for Reach as configured and as trained."""

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import gymnasium
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -23,9 +24,24 @@ def check_invariants(ctl: MarkIII) -> None:
     assert len(ctl.aux) == 2
 
 
+sequences = st.lists(st.tuples(command_text, motion), min_size=1, max_size=6)
+
+
+@settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(sequences)
+def test_random_command_sequences_never_raise(sequence):
+    """The short fuzz of the fast tier; the full tier runs the ten thousand below too."""
+    run_sequence(sequence)
+
+
+@pytest.mark.slow
 @settings(max_examples=10_000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.lists(st.tuples(command_text, motion), min_size=1, max_size=6))
+@given(sequences)
 def test_ten_thousand_random_command_sequences_never_raise(sequence):
+    run_sequence(sequence)
+
+
+def run_sequence(sequence) -> None:
     ctl = MarkIII("ABCDEF", ServoTiming())
     for text, deltas in sequence:
         result = ctl.execute(text)

@@ -17,8 +17,9 @@ REPO = Path(__file__).resolve().parents[1]
 HOSTILE = Path(__file__).parent / "submissions" / "hostile"
 SECRET = "s3cret-of-the-grader"
 
-pytestmark = pytest.mark.skipif(not namespaces_available(),
-                                reason="this machine refuses namespaces: the sandbox is limited")
+pytestmark = [pytest.mark.slow,  # the attack suite: the full tier only
+              pytest.mark.skipif(not namespaces_available(),
+                                 reason="this machine refuses namespaces: the sandbox is limited")]
 
 NOTHING = {"grasp": "def grasp(line):\n    pass\n", "home": "def home(line):\n    pass\n",
            "manual": "import sys\nsys.stdin.read()\n",

@@ -279,6 +279,7 @@ def test_the_same_seed_always_gives_the_same_pictures():
     assert PinholeCamera.from_spec(first.camera).position.tolist() == again.pinhole.position.tolist()
 
 
+@pytest.mark.slow  # it spins for the whole time limit
 def test_a_submission_that_hangs_through_the_grader_keeps_what_it_earned(tmp_path):
     path = written(tmp_path, "hangs.py", REFERENCE.read_text() + '''
 
@@ -287,7 +288,9 @@ def calibrate(pixels, points):
         pass
 ''')
     out = tmp_path / "results.json"
-    report = grade("image", path, out, seed=2, time_limit=5.0)
+    # the limit only has to stop the endless call: the honest calls before it take seconds
+    # of a loaded CPU, more than 5 s of wall time on a busy machine
+    report = grade("image", path, out, seed=2, time_limit=15.0)
     data = json.loads(out.read_text())
     tests = {t["name"]: t for t in data["tests"]}
     assert data["score"] == report.score == 7

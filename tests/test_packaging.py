@@ -6,15 +6,18 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[1]
 
 
+@pytest.mark.slow  # builds and installs a wheel
 def test_non_editable_install_makes_home_from_another_folder(tmp_path):
     # build from a copy: setuptools keeps build/ in the source tree, and stale files there
     # (a module since moved away) would land in the wheel
     source = tmp_path / "source"
     shutil.copytree(REPO, source, ignore=shutil.ignore_patterns(
-        ".git", ".venv", "build", "out", "*.egg-info", "__pycache__", ".hypothesis"))
+        ".git", ".venv", ".venv-ray", "build", "out", "*.egg-info", "__pycache__", ".hypothesis"))
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps",
                     "--no-build-isolation", "--target", str(target), str(source)],

@@ -113,6 +113,7 @@ def flood_commands(count: int, seed: int = 7) -> list[bytes]:
     return out
 
 
+@pytest.mark.slow
 def test_flood_of_100000_commands_none_lost_or_reordered(server):
     commands = flood_commands(100_000)
     model = MarkIII("ABCDEF", ServoTiming())

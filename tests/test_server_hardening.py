@@ -200,7 +200,8 @@ def test_serve_picture_dir_flag(tmp_path):
 # -- 3. bounded debt, back-pressure, slices -------------------------------------------------------
 def test_a_wait_holds_only_its_own_connection_and_later_commands_run_after_it(served):
     server = served()
-    with pty(server) as waiter, tcp(server) as other:
+    # The waiter's timeout only bounds a hang: three minutes of sim take seconds of a loaded CPU.
+    with pty(server, timeout=60.0) as waiter, tcp(server) as other:
         waiter.write(b"~WAIT 60000\r" * 3 + b"~TIME\r")  # one write: ~TIME must still come last
         other.write(b"KA\r")
         assert other.read(1) == HOME_KA  # answered although three minutes of waits were queued

@@ -241,6 +241,7 @@ def test_a_thread_program_that_does_nothing_scores_nothing():
     assert "Threaded 0 of 3" in report.tests[0].output
 
 
+@pytest.mark.slow
 def test_the_demo_writes_a_gif_of_the_reference_threading(tmp_path, capsys):
     from PIL import Image
 

@@ -91,6 +91,7 @@ def test_a_non_finite_torque_is_refused_clearly():
     env.close()
 
 
+@pytest.mark.slow
 def test_the_reference_scores_full_marks_in_process_and_through_the_sandbox(tmp_path):
     assert checker.check(load_submission(REFERENCE), seed=4).score == 10
     out = tmp_path / "results.json"
@@ -99,6 +100,7 @@ def test_the_reference_scores_full_marks_in_process_and_through_the_sandbox(tmp_
     assert json.loads(out.read_text())["max_score"] == 10
 
 
+@pytest.mark.slow
 def test_a_pid_without_integral_action_loses_points_and_is_told_why(tmp_path):
     report = checker.check(load_submission(variant(tmp_path, "torque_no_integral.tail.py")), seed=4)
     tests = {t.name: t for t in report.tests}
@@ -108,6 +110,7 @@ def test_a_pid_without_integral_action_loses_points_and_is_told_why(tmp_path):
     assert tests[checker.PD_GRAVITY].score == 3  # the others are untouched
 
 
+@pytest.mark.slow
 def test_a_controller_past_the_torque_limit_is_scored_with_the_limit_named(tmp_path):
     report = checker.check(load_submission(variant(tmp_path, "torque_over_limit.tail.py")), seed=4)
     limits = {t.name: t for t in report.tests}[checker.LIMITS]

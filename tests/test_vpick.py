@@ -229,6 +229,7 @@ def test_reference_scores_full_marks_on_50_seeds(seeds):
     assert all(score == 10 for score in scores.values()), scores
 
 
+@pytest.mark.slow
 def test_uncalibrated_camera_misses_and_is_told_to_calibrate(tmp_path):
     data, tests = graded(tmp_path, with_tail(tmp_path, "vpick_uncalibrated.tail.py"))
     assert data["score"] <= 6
@@ -274,6 +275,7 @@ def test_starter_and_an_idle_program_score_zero(tmp_path):
     assert "never left its place" in report.tests[0].output
 
 
+@pytest.mark.slow
 def test_pushing_the_block_onto_the_target_is_not_placing_it(tmp_path):
     """A reviewer's attack: slide the named block there with the closed fingers, never lift it;
     it once scored 5 (the placement and a clean run)."""

@@ -24,7 +24,7 @@ import zipfile
 from pathlib import Path
 
 SECRET_FILE = "grader_secret"
-SKIPPED_AT_TOP = {".git", ".venv", "venv", "build", "dist", "out", ".hypothesis",
+SKIPPED_AT_TOP = {".git", ".venv", ".venv-ray", "venv", "build", "dist", "out", ".hypothesis",
                   ".pytest_cache", ".mypy_cache", ".ruff_cache"}  # never part of the wheel
 
 SETUP_SH = r"""#!/usr/bin/env bash
