@@ -5,7 +5,8 @@ reset (or `~RESET`) lays them out from the file, and `QA` leaves them alone.
 """
 from __future__ import annotations
 
-import gymnasium
+from pathlib import Path
+
 import pytest
 import serial
 
@@ -18,7 +19,7 @@ LEVELS = (1, 0, 1, 1, 0, 1, 1, 0)  # inputs 2, 5 and 8 closed (low)
 SHIPPED = "levels = [1, 1, 1, 1, 1, 1, 1, 1]"
 
 
-def _cell_file(folder, levels: str) -> object:
+def _cell_file(folder: Path, levels: str) -> Path:
     text = (WORKCELL_DIR / "default.toml").read_text()
     assert SHIPPED in text
     path = folder / "wired.toml"
