@@ -17,6 +17,8 @@ from rhino_gym.projects.image import checker
 from rhino_gym.projects.image.scenes import ARM_AWAY, SHIFT, TURN, material, reference_regions
 from rhino_gym.vision import PinholeCamera
 
+from conftest import seed_sweep
+
 REPO = Path(__file__).resolve().parents[1]
 SUBMISSIONS = Path(__file__).parent / "submissions"
 REFERENCE = REPO / "projects" / "image" / "reference" / "solution.py"
@@ -38,9 +40,10 @@ def by_name(report) -> dict:
     return {t.name: t for t in report.tests}
 
 
-def test_the_reference_scores_full_marks_on_50_seeds():
+@pytest.mark.parametrize("seeds", seed_sweep())
+def test_the_reference_scores_full_marks_on_50_seeds(seeds):
     module = load_submission(REFERENCE)
-    scores = {seed: checker.check(module, seed).score for seed in range(50)}
+    scores = {seed: checker.check(module, seed).score for seed in seeds}
     assert all(score == 10 for score in scores.values()), scores
 
 
@@ -276,6 +279,7 @@ def test_the_same_seed_always_gives_the_same_pictures():
     assert PinholeCamera.from_spec(first.camera).position.tolist() == again.pinhole.position.tolist()
 
 
+@pytest.mark.slow  # it spins for the whole time limit
 def test_a_submission_that_hangs_through_the_grader_keeps_what_it_earned(tmp_path):
     path = written(tmp_path, "hangs.py", REFERENCE.read_text() + '''
 
@@ -284,7 +288,9 @@ def calibrate(pixels, points):
         pass
 ''')
     out = tmp_path / "results.json"
-    report = grade("image", path, out, seed=2, time_limit=5.0)
+    # the limit only has to stop the endless call: the honest calls before it take seconds
+    # of a loaded CPU, more than 5 s of wall time on a busy machine
+    report = grade("image", path, out, seed=2, time_limit=15.0)
     data = json.loads(out.read_text())
     tests = {t["name"]: t for t in data["tests"]}
     assert data["score"] == report.score == 7

@@ -13,6 +13,8 @@ from rhino_gym.grading.grader import grade
 from rhino_gym.grading.report import load_submission
 from rhino_gym.projects.torque import checker
 
+from conftest import seed_sweep
+
 REPO = Path(__file__).resolve().parents[1]
 REFERENCE = REPO / "projects" / "torque" / "reference" / "solution.py"
 SUBMISSIONS = Path(__file__).parent / "submissions"
@@ -50,11 +52,12 @@ def policy(solution, env, obs):
     return np.asarray(solution.pd_gravity(t, q, qd, q_d), np.float32)
 
 
-def test_pd_gravity_regulates_and_computed_torque_tracks_on_50_seeds():
+@pytest.mark.parametrize("seeds", seed_sweep())
+def test_pd_gravity_regulates_and_computed_torque_tracks_on_50_seeds(seeds):
     solution = load_submission(REFERENCE)
     env = gymnasium.make("RhinoGym/Torque-v0", normalize_actions=False)  # torques in N m
     failures = []
-    for seed in range(50):
+    for seed in seeds:
         obs, info = env.reset(seed=seed)
         done = False
         while not done:
@@ -88,6 +91,7 @@ def test_a_non_finite_torque_is_refused_clearly():
     env.close()
 
 
+@pytest.mark.slow
 def test_the_reference_scores_full_marks_in_process_and_through_the_sandbox(tmp_path):
     assert checker.check(load_submission(REFERENCE), seed=4).score == 10
     out = tmp_path / "results.json"
@@ -96,6 +100,7 @@ def test_the_reference_scores_full_marks_in_process_and_through_the_sandbox(tmp_
     assert json.loads(out.read_text())["max_score"] == 10
 
 
+@pytest.mark.slow
 def test_a_pid_without_integral_action_loses_points_and_is_told_why(tmp_path):
     report = checker.check(load_submission(variant(tmp_path, "torque_no_integral.tail.py")), seed=4)
     tests = {t.name: t for t in report.tests}
@@ -105,6 +110,7 @@ def test_a_pid_without_integral_action_loses_points_and_is_told_why(tmp_path):
     assert tests[checker.PD_GRAVITY].score == 3  # the others are untouched
 
 
+@pytest.mark.slow
 def test_a_controller_past_the_torque_limit_is_scored_with_the_limit_named(tmp_path):
     report = checker.check(load_submission(variant(tmp_path, "torque_over_limit.tail.py")), seed=4)
     limits = {t.name: t for t in report.tests}[checker.LIMITS]
