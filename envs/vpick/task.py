@@ -1,0 +1,204 @@
+"""VPickTask: the seed's episode laid out, the pick watched, and what is judged and shown."""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from rhino_gym.envs.goal import length_scale
+from rhino_gym.envs.task import Task
+from rhino_gym.envs.vpick.episode import draw_episode
+from rhino_gym.envs.vpick.workcell import DESCRIPTIONS, PICKABLE, vpick_workcell
+from rhino_gym.sim import Layout, Rig
+
+PLACE_TOLERANCE = 1.0  # cm (x, y) of the named block's centre from the target
+UPRIGHT = 10.0  # degrees of tilt
+RESTING = 0.3  # cm: the block's bottom this near the table
+DISTURBED = 1.0  # cm another block or a mark may move
+CLEAR = 2.0  # cm of the tool tip above the named block's top
+LIFTED = 1.0  # cm of the block's bottom above the table, held: it was picked up
+DROP_PERIODS = 2  # observations running with the block free and in the air: a drop
+
+
+def tilt_degrees(quaternion: np.ndarray, size: tuple[float, float, float]) -> float:
+    """How far a block is from lying as it was laid: the angle from the vertical of the nearest
+    of its axes that has the same face across it as its own z axis (any axis of a cube, so a
+    cube that rolled onto another face still lies flat; the bar on its side does not)."""
+    x, y, z, w = quaternion
+    up = (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y))  # R's third row
+    bottom = sorted(size[:2])
+    angles = [math.degrees(math.acos(min(1.0, abs(up[k])))) for k in range(3)
+              if np.allclose(sorted(size[j] for j in range(3) if j != k), bottom)]
+    return min(angles)
+
+
+class VPickTask(Task):
+    """Pick the named block and put it on the target, the others left alone."""
+
+    goal_points = 1  # the named block's centre, wanted over the target at its resting height
+    goal_threshold = PLACE_TOLERANCE
+
+    def __init__(self, rig: Rig, reward_type: str = "dense", block: str | None = None,
+                 camera_jitter: bool = True, block_positions: bool = False) -> None:
+        if reward_type not in ("dense", "sparse"):
+            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
+        if block is not None and block not in PICKABLE:
+            raise ValueError(f"block must be one of {', '.join(PICKABLE)} or None, got {block!r}")
+        super().__init__(rig)
+        names = {b.name for b in rig.workcell.blocks}
+        spec = vpick_workcell(rig.workcell if set(PICKABLE) <= names else "vision")
+        if spec is not rig.workcell:
+            rig.use_workcell(spec)
+        self.workcell = spec
+        self.reward_type, self.block_choice = reward_type, block
+        self.camera_jitter, self.block_positions = bool(camera_jitter), bool(block_positions)
+        self.episode = draw_episode(np.random.default_rng(0), spec, rig.robot, block, False)
+        self.on_reset()
+
+    # -- the episode ---------------------------------------------------------------------------
+    def layout(self, rng: np.random.Generator) -> Layout:
+        self.episode = draw_episode(rng, self.workcell, self.rig.robot, self.block_choice,
+                                    self.camera_jitter)
+        self.rig.world.set_camera(self.episode.camera)
+        return Layout(self.rig.robot.q_home.copy(), 0.0, self.episode.blocks)
+
+    def on_reset(self) -> None:
+        """The blocks' start (for "undisturbed") and the pick's bookkeeping a checker reads:
+        whether the named block was lifted in the fingers, and whether it was dropped."""
+        self.start = {b.name: np.array((*b.position, b.size[2] / 2)) for b in self.episode.blocks}
+        self.lifted = False
+        self.max_lift = 0.0  # cm of the block's bottom above the table while held
+        self.dropped_at: tuple[float, float] | None = None  # (sim s, cm up) of the first drop
+        self._held = False
+        self._free_in_air = 0
+
+    @property
+    def block(self) -> str:
+        return self.episode.block
+
+    @property
+    def goal(self) -> np.ndarray:
+        """Where the named block's centre should end: over the target at its resting height."""
+        return np.array((*self.episode.target, self.episode.size(self.block)[2] / 2))
+
+    def _named(self):
+        return next(b for b in self.rig.world.block_states() if b.name == self.block)
+
+    def tip(self) -> np.ndarray:
+        return self.rig.world.tool_pose()[:3, 3]
+
+    # -- watching ------------------------------------------------------------------------------
+    def observe(self, events) -> None:
+        state = self._named()
+        bottom = float(state.position[2] - state.size[2] / 2)
+        left, right = self.rig.world.fingers_touching(self.block)
+        if left and right:
+            self._held, self._free_in_air = True, 0
+            if bottom > LIFTED:
+                self.lifted = True
+                self.max_lift = max(self.max_lift, bottom)
+        elif self._held and not (left or right) and bottom > LIFTED:
+            self._free_in_air += 1
+            if self._free_in_air >= DROP_PERIODS and self.dropped_at is None:
+                self.dropped_at = (self.rig.time, bottom)
+        else:
+            self._free_in_air = 0
+            if not (left or right):
+                self._held = False
+
+    # -- judging -------------------------------------------------------------------------------
+    def placement(self) -> tuple[float, float, float]:
+        """The named block now: (x, y) distance from the target, tilt (degrees), bottom above
+        the table (cm)."""
+        state = self._named()
+        miss = float(np.hypot(*(state.position[:2] - self.goal[:2])))
+        tilt = tilt_degrees(state.orientation, state.size)
+        return miss, tilt, float(state.position[2] - state.size[2] / 2)
+
+    def placed(self) -> bool:
+        miss, tilt, bottom = self.placement()
+        return miss <= PLACE_TOLERANCE and tilt <= UPRIGHT and bottom <= RESTING
+
+    def moved(self) -> dict[str, float]:
+        """How far (cm) each block but the named one has moved from its start."""
+        return {b.name: float(np.linalg.norm(b.position - self.start[b.name]))
+                for b in self.rig.world.block_states() if b.name != self.block}
+
+    def disturbed(self) -> dict[str, float]:
+        return {name: d for name, d in self.moved().items() if d >= DISTURBED}
+
+    def touching(self) -> list[str]:
+        """The blocks a finger touches now."""
+        world = self.rig.world
+        return [name for name in world.blocks if any(world.fingers_touching(name))]
+
+    def clear(self) -> bool:
+        """Gripper off every block and the tool tip CLEAR cm over the named block's top."""
+        state = self._named()
+        top = float(state.position[2] + state.size[2] / 2)
+        return not self.touching() and self.tip()[2] >= top + CLEAR
+
+    def feature_scale(self) -> np.ndarray:
+        """The one-hot as it is; lengths over the arm's reach."""
+        reach = length_scale(self.rig.robot)
+        return np.array([1.0] * len(PICKABLE) + [reach] * (self.feature_space().shape[0] - len(PICKABLE)))
+
+    def goal_free_features(self) -> list[int]:
+        """The named block and the tool tip (and the block's offset from the tip with
+        block_positions); not the target."""
+        return [0, 1, 2, 5, 6, 7] + ([8, 9, 10] if self.block_positions else [])
+
+    def achieved_goal(self) -> np.ndarray:
+        """The named block's true centre (as panda-gym's pick-and-place gives the object's):
+        goal mode is pick-and-place with the truth; the vision task is obs_mode="pixels"."""
+        return np.asarray(self._named().position, dtype=float)
+
+    def desired_goal(self) -> np.ndarray:
+        return self.goal.astype(float)
+
+    def is_success(self) -> bool:
+        return self.placed() and not self.disturbed() and self.clear()
+
+    def failure(self) -> str | None:
+        for state in self.rig.world.block_states():
+            if state.position[2] < -1.0:
+                return f"the {state.name} fell off the table"
+        disturbed = self.disturbed()
+        if disturbed:
+            name, distance = max(disturbed.items(), key=lambda item: item[1])
+            return f"the {name} was moved {distance:.1f} cm from where it lay"
+        return None
+
+    # -- what an agent sees --------------------------------------------------------------------
+    def feature_space(self) -> spaces.Box:
+        return spaces.Box(-200.0, 200.0, (14 if self.block_positions else 8,), np.float32)
+
+    def features(self) -> np.ndarray:
+        named = np.zeros(len(PICKABLE))
+        named[PICKABLE.index(self.block)] = 1.0
+        tip = self.tip()
+        parts = [named, self.episode.target, tip]
+        if self.block_positions:
+            centre = self._named().position
+            parts += [centre - tip, self.goal - centre]
+        return np.clip(np.concatenate(parts), -200.0, 200.0).astype(np.float32)
+
+    def reward(self, success: bool) -> float:
+        if self.reward_type == "sparse":
+            return 0.0 if success else -1.0
+        centre = self._named().position
+        distance = float(np.linalg.norm(self.tip() - centre) + np.linalg.norm(centre - self.goal))
+        bonus = 10.0 if success else (-10.0 if self.failure() else 0.0)
+        return -distance / 10.0 + bonus
+
+    def info(self) -> dict[str, Any]:
+        x, y = self.episode.target
+        miss, tilt, bottom = self.placement()
+        return {"block": self.block, "block_index": PICKABLE.index(self.block),
+                "instruction": f"put {DESCRIPTIONS[self.block]} ({self.block}) on the table at "
+                               f"x = {x:.2f} cm, y = {y:.2f} cm",
+                "target": (x, y), "placement_error": miss, "block_tilt": tilt,
+                "lifted": self.lifted, "dropped": self.dropped_at is not None,
+                "disturbed": max(self.moved().values(), default=0.0)}
