@@ -84,10 +84,11 @@ from rhino_gym.envs.thread.route import (BAR_RADIUS, CLEARANCE, ELEVATION, FLOOR
                                          PART_RADII, RING_HEIGHT, RING_RADIUS, SAMPLE, SPACING, Board,
                                          Leg, clearances, leg_configurations, part_capsules,
                                          random_board, route_ok, segment_distance)
-from rhino_gym.envs.thread.scene import (CM, FRAME_COLOURS, ROD_COLOUR, ROD_HOLD, ROD_MASS, TOUCH,
+from rhino_gym.envs.thread.scene import (FRAME_COLOURS, ROD_COLOUR, ROD_HOLD, ROD_MASS, TOUCH,
                                          attach_rod, build_frame, frame_contacts, rod_tip)
 from rhino_gym.envs.thread.task import ThreadTask
 from rhino_gym.envs.thread.tracker import Crossing, ThreadTracker, Touch
+from rhino_gym.sim.world import CM  # cm to PyBullet's metres
 
 
 class ThreadEnv(RhinoEnv):

@@ -46,7 +46,7 @@ class ThreadTask(Task):
     def on_reset(self) -> None:
         """The frames and the rod, made again: the world was rebuilt from nothing."""
         world = self.rig.world
-        self.frames = [build_frame(world.client, opening, FRAME_COLOURS[k % len(FRAME_COLOURS)])
+        self.frames = [build_frame(world, opening, FRAME_COLOURS[k % len(FRAME_COLOURS)])
                        for k, opening in enumerate(self.board.openings)]
         self.rod = attach_rod(world)
         self._parts = {index: name for name, index in world.links.items()}
@@ -56,7 +56,7 @@ class ThreadTask(Task):
 
     # -- watching ----------------------------------------------------------------------------
     def rod_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        return rod_tip(self.rig.world.client, self.rod)
+        return rod_tip(self.rig.world, self.rod)
 
     def contacts(self) -> set[tuple[int, str]]:
         """(opening, part) of every touch now between the frames and the rod or arm."""
