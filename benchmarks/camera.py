@@ -101,7 +101,7 @@ def scene_layout(env, rng: np.random.Generator) -> None:
     lifted to a random pose over the table."""
     world = env.unwrapped.rig.world
     world.set_arm(random_configurations(world.robot, rng, 1)[0], rng.uniform(0.0, 1.8))
-    task = env.unwrapped.task
+    task = env.unwrapped.judge
     if hasattr(task, "rod"):
         carry_rod(world, task.rod)
     if hasattr(task, "feeder"):

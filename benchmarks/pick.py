@@ -40,7 +40,7 @@ def figures(seeds: int) -> dict:
         kept: dict = {}
 
         def keep(device, context):
-            rig, task = device.rig, device.task
+            rig, task = device.rig, device.judge
             times, tips, grip, speeds = checker.tip_speeds(rig)
             near = checker.near_part(times, tips, grip, task.feeder.pick_centre,
                                      context["targets"], task.fill_times)

@@ -50,7 +50,7 @@ def figures(program, seeds: int) -> dict:
     rows = []
 
     def keep(device, context):
-        rig, tracker = device.rig, device.task.tracker
+        rig, tracker = device.rig, device.judge.tracker
         tips = np.array(rig.record.tips)
         openings = [checker.parse_opening(text) for text in context["openings"]]
         strays = [checker.deviation(tips, openings[k], when) for k, when in enumerate(tracker.threaded)]

@@ -42,7 +42,7 @@ def run(seeds: int) -> dict:
         kept: dict = {}
 
         def keep(device, context) -> None:
-            task = device.task
+            task = device.judge
             kept.update(sim_time=float(device.rig.time), success=bool(task.is_success()),
                         block=task.block, miss=float(task.placement()[0]),
                         dropped=task.dropped_at is not None, moved=max(task.moved().values()))

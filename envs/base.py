@@ -1,9 +1,11 @@
-"""RhinoEnv: a Rig (the arm, its controller and workcell) and a Task (one lab project) as a Gymnasium env.
+"""RhinoEnv: a Rig (the arm, its controller and workcell) and one lab project as a Gymnasium env.
 
 The env only translates: an action becomes controller commands for the Rig,
-the Rig runs one control period, and the task turns what the Rig knows into
-the observation, reward and episode end. Each project's env is a short
-module beside this one that names its Task (panda-gym's robot/task split).
+the Rig runs one control period, the project's judge (rhino_gym.envs.judge)
+says whether it succeeded or failed, and its agent's view
+(rhino_gym.envs.view) turns what the Rig knows into the observation and the
+reward. Each project's env is a short module beside this one that names its
+Judge and its AgentView (panda-gym's robot/task split).
 
 Action: `action_mode="text"` (default) takes a string of controller commands
 separated by CR (LF and CRLF work too), run in order at the start of the step;
@@ -24,7 +26,7 @@ Observation: `obs_mode="controller"` gives only what a program on the serial
 line sees, the reply bytes of this step's commands as a string;
 `obs_mode="state"` gives a numeric Dict (encoder, error, switches, inputs,
 stalled, thermal, gripper, task), in the controller's units, or with
-`normalize=True` each key divided by a scale of the robot or the task so
+`normalize=True` each key divided by a scale of the robot or the view so
 every value lies in [-1, 1] (rhino_gym.envs.observation); `obs_mode="goal"`
 (on tasks with a goal) gives panda-gym's and Gymnasium-Robotics' Dict of
 `observation` (the normalized state in one vector), `achieved_goal` and
@@ -62,8 +64,9 @@ from gymnasium import spaces
 from rhino_gym.controller import CHANNELS, split_commands
 from rhino_gym.envs.goal import goal_reached, goal_reward, length_scale
 from rhino_gym.envs.observation import StateObservation
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.judge import Judge
 from rhino_gym.envs.tool_action import TOOL_AXES, ToolAction
+from rhino_gym.envs.view import AgentView
 from rhino_gym.render import draw_status
 from rhino_gym.robots import RobotSpec
 from rhino_gym.sim import Layout, Rig
@@ -91,20 +94,23 @@ class StepRecord:
 
 
 class RhinoEnv(gym.Env):
-    """A Rhino XR-3 and its Mark III controller in a PyBullet workcell, with a task.
+    """A Rhino XR-3 and its Mark III controller in a PyBullet workcell, with a lab project.
 
-    Subclasses set `task_class`; keyword arguments the env does not know go to
-    the task (for example Reach's `reward_type`).
+    Subclasses set `judge_class` and `view_class`; keyword arguments the env
+    does not know go to the view if it names them in its `options` (every
+    view's `reward_type`), else to the judge (for example Reach's
+    `distance_threshold`).
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
-    task_class: type[Task] = Task
+    judge_class: type[Judge] = Judge
+    view_class: type[AgentView] = AgentView
 
     def __init__(self, obs_mode: str = "controller", action_mode: str = "text",
                  render_mode: str | None = None, control_period: float = 0.05,
                  robot: str | RobotSpec = "rhino_xr3", workcell: str | WorkcellSpec = "default",
                  normalize: bool = False, tool_axes: Sequence[str] | None = None,
-                 **task_options: Any) -> None:
+                 **options: Any) -> None:
         if obs_mode not in OBS_MODES:
             raise ValueError(f"obs_mode must be one of {', '.join(map(repr, OBS_MODES))}, "
                              f"got {obs_mode!r}")
@@ -125,19 +131,25 @@ class RhinoEnv(gym.Env):
                              f"({period:.6f} s, the robot file's servo.rate of "
                              f"{self.rig.robot.servo.rate:g} Hz), got {control_period}")
         self.control_period = control_period
+        view_options = {key: options.pop(key) for key in self.view_class.options if key in options}
         if obs_mode == "goal":
-            if not self.task_class.goal_points:
+            if not self.view_class.goal_points:
                 self.rig.close()
                 raise ValueError(f"{type(self).__name__} has no goal, so no obs_mode='goal'; "
                                  f"use obs_mode='state' (normalize=True scales it for a network)")
-            task_options.setdefault("reward_type", "sparse")
-        self.task = self.task_class(self.rig, **task_options)
+            view_options.setdefault("reward_type", "sparse")
+        try:
+            self.judge = self.judge_class(self.rig, **options)
+            self.view = self.view_class(self.judge, **view_options)
+        except Exception:
+            self.rig.close()
+            raise
         self.normalize = normalize or obs_mode == "goal"
         if obs_mode == "goal":
             self.compute_reward = self._compute_reward
             self.compute_terminated = self._compute_terminated
             self.compute_truncated = self._compute_truncated
-        self._state = StateObservation(self.rig, self.task, self.normalize)
+        self._state = StateObservation(self.rig, self.view, self.normalize)
         self._goal_scale = length_scale(self.rig.robot) if obs_mode == "goal" else 1.0
         self.robot, self.workcell = self.rig.robot, self.rig.workcell
         self._counts_per_step = self._full_speed_counts(control_period)
@@ -181,11 +193,11 @@ class RhinoEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         self._open_rig()
         super().reset(seed=seed)
-        self.rig.reset(self.task.layout(self.np_random))
+        self.rig.reset(self.judge.layout(self.np_random))
         self._tool.reset()
         self._record = StepRecord()
         self._step_events = []
-        self.task.on_reset()
+        self.judge.on_reset()
         observation = self._observation()
         if self.obs_mode == "goal":
             self._last_desired = observation["desired_goal"]
@@ -214,9 +226,9 @@ class RhinoEnv(gym.Env):
         record.replies = bytes(replies)
         self._record = record
         self._step_events = self.rig.advance(self.control_period)
-        self.task.observe(self._step_events)
-        success = self.task.is_success()
-        failure = self.task.failure()
+        self.judge.observe(self._step_events)
+        success = self.judge.is_success()
+        failure = self.judge.failure()
         info = self._info(success=success, failure=failure)
         observation = self._observation()
         if self.obs_mode == "goal":
@@ -227,7 +239,7 @@ class RhinoEnv(gym.Env):
             self._last_desired = observation["desired_goal"]
             terminated = bool(success)  # as panda-gym: a failure is in info, the episode goes on
         else:
-            reward = self.task.reward(success)
+            reward = self.view.reward(success)
             terminated = bool(success or failure)
         if self.render_mode == "human":
             self.render()
@@ -238,15 +250,15 @@ class RhinoEnv(gym.Env):
     # SB3 and Gymnasium take any env with a compute_reward for a goal env.
     def _compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
         """The step reward for any achieved and desired goals, batched over leading dimensions
-        (HER relabels with it): the task's `reward_type`, distances in cm."""
+        (HER relabels with it): the view's `reward_type`, distances in cm."""
         return goal_reward(achieved_goal, desired_goal, self._goal_scale,
-                           self.task.goal_threshold, self.task.reward_type)
+                           self.judge.goal_threshold, self.view.reward_type)
 
     def _compute_terminated(self, achieved_goal, desired_goal, info) -> np.ndarray:
-        """Whether every goal point is within the task's threshold (batched). The step's own
-        `terminated` is the task's whole success test (which may ask more: a block at rest,
+        """Whether every goal point is within the judge's threshold (batched). The step's own
+        `terminated` is the judge's whole success test (which may ask more: a block at rest,
         the arm clear) or a failure."""
-        return goal_reached(achieved_goal, desired_goal, self._goal_scale, self.task.goal_threshold)
+        return goal_reached(achieved_goal, desired_goal, self._goal_scale, self.judge.goal_threshold)
 
     def _compute_truncated(self, achieved_goal, desired_goal, info) -> np.ndarray:
         """Never from the goals: the registered TimeLimit truncates."""
@@ -288,7 +300,7 @@ class RhinoEnv(gym.Env):
     # -- observations and info ---------------------------------------------------------------
     def _observation_space(self) -> spaces.Dict:
         if self.obs_mode == "goal":
-            goal = spaces.Box(-1.0, 1.0, (3 * self.task.goal_points,), np.float32)
+            goal = spaces.Box(-1.0, 1.0, (3 * self.view.goal_points,), np.float32)
             return spaces.Dict({"observation": self._state.flat_space(),
                                 "achieved_goal": goal, "desired_goal": goal})
         space = self._state.space()
@@ -305,8 +317,8 @@ class RhinoEnv(gym.Env):
             return self._record.replies.decode("latin-1")
         if self.obs_mode == "goal":
             return {"observation": self._state.flat(),
-                    "achieved_goal": self._goal(self.task.achieved_goal()),
-                    "desired_goal": self._goal(self.task.desired_goal())}
+                    "achieved_goal": self._goal(self.view.achieved_goal()),
+                    "desired_goal": self._goal(self.view.desired_goal())}
         observation = self._state.values()
         if self.obs_mode == "pixels":
             observation["image"] = self.rig.world.overhead_image(renderer="fast")[..., None]
@@ -324,10 +336,10 @@ class RhinoEnv(gym.Env):
             "faults": dict(zip(("stalled", "thermal"), fault_channels(c))),
             "status": self.rig.status(),
             "time": c.time,
-            "is_success": bool(self.task.is_success() if success is None else success),
+            "is_success": bool(self.judge.is_success() if success is None else success),
             "failure": failure,
         }
-        info.update(self.task.info())
+        info.update(self.judge.info())
         return info
 
     def status(self) -> str:

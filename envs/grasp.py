@@ -45,7 +45,8 @@ from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
 from rhino_gym.envs.goal import length_scale
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.judge import Judge
+from rhino_gym.envs.view import AgentView
 from rhino_gym.kinematics import inverse_kinematics, tool_pose
 from rhino_gym.sim import Layout
 from rhino_gym.workcells import Block
@@ -56,8 +57,8 @@ BLOCK_Y = (-6.0, 6.0)
 ROLL_RANGE = (-30.0, 30.0)  # degrees of tool roll about soft home's
 
 
-class GraspTask(Task):
-    """Close on a block and handle the stall."""
+class GraspJudge(Judge):
+    """Close on a block and handle the stall: the stall, its clearing and any overheating watched."""
 
     def layout(self, rng: np.random.Generator) -> Layout:
         robot = self.rig.robot
@@ -95,20 +96,6 @@ class GraspTask(Task):
                 self.stall_cleared = True
                 self.cleared_time = event.time if self.cleared_time is None else self.cleared_time
 
-    def feature_space(self) -> spaces.Box:
-        return spaces.Box(-200.0, 200.0, (4,), np.float32)
-
-    def features(self) -> np.ndarray:
-        world = self.rig.world
-        block = next(b for b in world.block_states() if b.name == self.target_block)
-        tip = world.tool_pose()[:3, 3]
-        return np.array([*(block.position - tip), world.finger_closure()], np.float32)
-
-    def feature_scale(self) -> np.ndarray:
-        """The block's offset from the tip over the arm's reach, the closure over the travel."""
-        reach, grip = length_scale(self.rig.robot), self.rig.robot.gripper
-        return np.array([reach] * 3 + [grip.travel if grip else 1.0])
-
     def block_held(self) -> bool:
         """Both fingers touch the block."""
         return all(self.rig.world.fingers_touching(self.target_block))
@@ -122,11 +109,32 @@ class GraspTask(Task):
     def failure(self) -> str | None:
         return "thermal fault on the gripper motor" if self.thermal_seen else None
 
+
+class GraspView(AgentView):
+    """The block's offset from the tip and the gripper's closure."""
+
+    judge: GraspJudge
+
+    def feature_space(self) -> spaces.Box:
+        return spaces.Box(-200.0, 200.0, (4,), np.float32)
+
+    def features(self) -> np.ndarray:
+        world = self.rig.world
+        block = next(b for b in world.block_states() if b.name == self.judge.target_block)
+        tip = world.tool_pose()[:3, 3]
+        return np.array([*(block.position - tip), world.finger_closure()], np.float32)
+
+    def feature_scale(self) -> np.ndarray:
+        """The block's offset from the tip over the arm's reach, the closure over the travel."""
+        reach, grip = length_scale(self.rig.robot), self.rig.robot.gripper
+        return np.array([reach] * 3 + [grip.travel if grip else 1.0])
+
     def reward(self, success: bool) -> float:
         if success:
             return 1.0
-        return -1.0 if self.thermal_seen else -0.001
+        return -1.0 if self.judge.thermal_seen else -0.001
 
 
 class GraspEnv(RhinoEnv):
-    task_class = GraspTask
+    judge_class = GraspJudge
+    view_class = GraspView

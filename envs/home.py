@@ -42,7 +42,8 @@ from gymnasium import spaces
 
 from rhino_gym.controller import CHANNELS
 from rhino_gym.envs.base import RhinoEnv
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.judge import Judge
+from rhino_gym.envs.view import AgentView
 from rhino_gym.kinematics import counts_to_joint, tool_pose
 from rhino_gym.sim import Layout, Rig
 
@@ -51,8 +52,8 @@ OFFSET_RANGE = (30, 120)  # counts from hard home, each arm motor
 MIN_TOOL_HEIGHT = 12.0  # cm: start poses lower than this are drawn again
 
 
-class HomeTask(Task):
-    """Find hard home through the limit switches."""
+class HomeJudge(Judge):
+    """Find hard home through the limit switches: the true offsets from home judged."""
 
     def __init__(self, rig: Rig) -> None:
         super().__init__(rig)
@@ -67,25 +68,10 @@ class HomeTask(Task):
             if tool_pose(q, robot)[2, 3] >= MIN_TOOL_HEIGHT:
                 return Layout(q)
 
-    def feature_space(self) -> spaces.Box:
-        return spaces.Box(0.0, 1e6, (1,), np.float32)
-
-    def features(self) -> np.ndarray:
-        return np.array([self.rig.time], np.float32)
-
-    def feature_scale(self) -> float:
-        """The clock over the registered episode (1200 steps of 0.05 s)."""
-        return 60.0
-
     def home_offsets(self) -> list[int]:
         """True counts from hard home of each arm motor (F, E, D, C, B): ground truth."""
         counts = self.rig.home_offsets()
         return [counts[index] for index in self._motor_indices]
-
-    def reward(self, success: bool) -> float:
-        offsets = self.home_offsets()
-        distance = sum(abs(o) for o in offsets) / len(offsets) / 100.0
-        return -distance + (10.0 if success else 0.0)
 
     def is_success(self) -> bool:
         c = self.rig.controller
@@ -96,5 +82,27 @@ class HomeTask(Task):
         return True
 
 
+class HomeView(AgentView):
+    """The clock alone: where home is, the program must find out."""
+
+    judge: HomeJudge
+
+    def feature_space(self) -> spaces.Box:
+        return spaces.Box(0.0, 1e6, (1,), np.float32)
+
+    def features(self) -> np.ndarray:
+        return np.array([self.rig.time], np.float32)
+
+    def feature_scale(self) -> float:
+        """The clock over the registered episode (1200 steps of 0.05 s)."""
+        return 60.0
+
+    def reward(self, success: bool) -> float:
+        offsets = self.judge.home_offsets()
+        distance = sum(abs(o) for o in offsets) / len(offsets) / 100.0
+        return -distance + (10.0 if success else 0.0)
+
+
 class HomeEnv(RhinoEnv):
-    task_class = HomeTask
+    judge_class = HomeJudge
+    view_class = HomeView

@@ -32,10 +32,12 @@ Only RhinoEnv's: `obs_mode`, `action_mode`, `render_mode`, `control_period`,
 from __future__ import annotations
 
 from rhino_gym.envs.base import RhinoEnv
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.judge import Judge
+from rhino_gym.envs.view import AgentView
 
 
 class ManualEnv(RhinoEnv):
     """The arm at hard home in the default workcell, for jogging and teaching."""
 
-    task_class = Task
+    judge_class = Judge
+    view_class = AgentView

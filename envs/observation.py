@@ -1,14 +1,14 @@
-"""The numeric observation of a RhinoEnv: the controller's registers and the task's features.
+"""The numeric observation of a RhinoEnv: the controller's registers and the view's features.
 
 Three forms, one source. `raw` is what `obs_mode="state"` has always given
 (counts, 0/1 flags, the task's own units). `normalized` (`normalize=True`)
-divides every key by a scale that is a fact of the robot or the task, so each
+divides every key by a scale that is a fact of the robot or the project, so each
 value lies in [-1, 1]: encoder counts by the motor's travel between its
 limits, error counters by the 8-bit counter's 128, gripper closure by the
-finger travel, task features by `Task.feature_scale()` (lengths by the arm's
+finger travel, task features by `AgentView.feature_scale()` (lengths by the arm's
 reach). Values are clipped to the declared bounds so the bounds are true.
 `flat` is the normalized Dict in one vector with only the task's goal-free
-features (`Task.goal_free_features`), the `observation` entry of
+features (`AgentView.goal_free_features`), the `observation` entry of
 `obs_mode="goal"`: HER swaps the desired goal, so nothing in the observation
 may say what the episode's own goal was. The channel orders are in docs/envs.md's channel table.
 """
@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.controller import CHANNELS
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.view import AgentView
 from rhino_gym.sim import Rig
 
 ERROR_SCALE = 128.0  # the Mark III's error counters are 8 bits: -128..127
@@ -44,15 +44,15 @@ def encoder_scales(rig: Rig) -> np.ndarray:
 
 
 class StateObservation:
-    """Builds the state Dict (raw or normalized) and its flat form for one env's Rig and task."""
+    """Builds the state Dict (raw or normalized) and its flat form for one env's Rig and view."""
 
-    def __init__(self, rig: Rig, task: Task, normalize: bool) -> None:
-        self.rig, self.task, self.normalize = rig, task, normalize
+    def __init__(self, rig: Rig, view: AgentView, normalize: bool) -> None:
+        self.rig, self.view, self.normalize = rig, view, normalize
         self._encoder_scale = encoder_scales(rig).astype(np.float32)
         grip = rig.robot.gripper
         self._travel = grip.travel if grip is not None else 1.0
         self._feature_scale = np.broadcast_to(
-            np.asarray(task.feature_scale(), np.float32), task.feature_space().shape).copy()
+            np.asarray(view.feature_scale(), np.float32), view.feature_space().shape).copy()
 
     # -- spaces ----------------------------------------------------------------------------
     def space(self) -> spaces.Dict:
@@ -60,7 +60,7 @@ class StateObservation:
         n = len(CHANNELS)
         if self.normalize:
             unit = lambda shape: spaces.Box(-1.0, 1.0, shape, np.float32)  # noqa: E731
-            features = self.task.feature_space().shape
+            features = self.view.feature_space().shape
             return spaces.Dict({**{key: unit((n,)) for key in REGISTER_KEYS[:-1]},
                                 "gripper": unit((1,)), "task": unit(features)})
         box = lambda low, high: spaces.Box(low, high, (n,), np.float32)  # noqa: E731
@@ -73,12 +73,12 @@ class StateObservation:
             "stalled": box(0, 1),
             "thermal": box(0, 1),
             "gripper": spaces.Box(-0.5, travel + 0.5, (1,), np.float32),
-            "task": self.task.feature_space(),
+            "task": self.view.feature_space(),
         })
 
     def flat_space(self) -> spaces.Box:
         registers = sum(int(np.prod(box.shape)) for key, box in self.space().items() if key != "task")
-        size = registers + len(self.task.goal_free_features())
+        size = registers + len(self.view.goal_free_features())
         return spaces.Box(-1.0, 1.0, (size,), np.float32)
 
     # -- values ----------------------------------------------------------------------------
@@ -93,7 +93,7 @@ class StateObservation:
             "stalled": f32(c.stalled()),
             "thermal": f32(c.thermal()),
             "gripper": f32([rig.world.finger_closure()]),
-            "task": self.task.features().astype(np.float32),
+            "task": self.view.features().astype(np.float32),
         }
         if not self.normalize:
             return observation
@@ -107,5 +107,5 @@ class StateObservation:
 
     def flat(self) -> np.ndarray:
         values = self.values()
-        values["task"] = values["task"][self.task.goal_free_features()]
+        values["task"] = values["task"][self.view.goal_free_features()]
         return np.concatenate(list(values.values())).astype(np.float32)

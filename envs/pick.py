@@ -81,7 +81,9 @@ from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
 from rhino_gym.envs.goal import length_scale
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.goal import REWARD_TYPES
+from rhino_gym.envs.judge import Judge
+from rhino_gym.envs.view import AgentView
 from rhino_gym.kinematics import Status, inverse_kinematics_batch
 from rhino_gym.sim import Layout, Rig
 from rhino_gym.workcells import Feeder, load_workcell
@@ -203,24 +205,20 @@ class Watch:
     last_touch: dict = field(default_factory=dict)  # contact pair -> sim time last seen
 
 
-class PickTask(Task):
+class PickJudge(Judge):
     """Three blocks from the feeder to the targets, in order; drops and collisions watched."""
 
-    goal_points = 3  # each target's block centre (Pick has three targets)
     goal_threshold = POSITION_TOL
 
-    def __init__(self, rig: Rig, arrangement: str | None = None,
-                 reward_type: str = "dense") -> None:
+    def __init__(self, rig: Rig, arrangement: str | None = None) -> None:
         if arrangement not in (None, *ARRANGEMENTS):
             raise ValueError(f"arrangement must be 'row', 'stack' or None, got {arrangement!r}")
-        if reward_type not in ("dense", "sparse"):
-            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
         if not rig.workcell.feeders and rig.workcell.name == "default":
             rig.use_workcell(load_workcell(WORKCELL))  # the task's own cell
         super().__init__(rig)
         self.feeder = feeder_of(rig.workcell)
         check_radial(self.feeder)
-        self.arrangement_option, self.reward_type = arrangement, reward_type
+        self.arrangement_option = arrangement
         self.arrangement = arrangement or "row"
         self.targets: list[tuple[float, ...]] = []
         sx, sy, _ = self.feeder.block_size
@@ -281,6 +279,10 @@ class PickTask(Task):
     def fingers_on(self, name: str) -> int:
         """How many fingers touch the block (0, 1 or 2), as of the last look."""
         return len(self._fingers & set(self._contacts[name]))
+
+    def centre(self, name: str) -> np.ndarray:
+        """cm: the block's centre, as of the last look."""
+        return self._poses[name][0]
 
     def held_block(self) -> str | None:
         return next((name for name in self.blocks if self.fingers_on(name) == 2), None)
@@ -402,14 +404,43 @@ class PickTask(Task):
                 and world.finger_closure() <= OPEN_CLOSURE
                 and not any(self._contacts[name] for name in self.blocks))
 
-    # -- the task's answers ------------------------------------------------------------------
+    # -- the judge's answers -----------------------------------------------------------------
+    def is_success(self) -> bool:
+        return bool(self.targets) and all(self.filled()) and self.arm_clear()
+
+    def failure(self) -> str | None:
+        for name in self.blocks:
+            if self._poses[name][0][2] < -1.0:
+                return f"{name} fell off the table"
+        return None
+
+    def info(self) -> dict[str, Any]:
+        return {"arrangement": self.arrangement,
+                "targets": [list(t) for t in self.targets],
+                "pick_centre": list(self.feeder.pick_centre),
+                "filled": self.filled(),
+                "fill_times": list(self.fill_times),
+                "held": self.held_block(),
+                "drops": [text for _, text in self.events.drops],
+                "collisions": [text for _, text in self.events.collisions]}
+
+
+class PickView(AgentView):
+    """The pick centre, the targets and which are filled, the tip and whether a block is held;
+    the goal's points are the first three queued blocks' centres."""
+
+    goal_points = 3  # each target's block centre (Pick has three targets)
+    reward_types = REWARD_TYPES
+    judge: PickJudge
+
     def feature_space(self) -> spaces.Box:
         return spaces.Box(-200.0, 200.0, (22,), np.float32)
 
     def features(self) -> np.ndarray:
-        targets = [[x, y, z, math.radians(yaw)] for x, y, z, yaw in self.targets]
-        held = 1.0 if self.held_block() else 0.0
-        return np.concatenate([self.feeder.pick_centre, np.ravel(targets), self.filled(),
+        judge = self.judge
+        targets = [[x, y, z, math.radians(yaw)] for x, y, z, yaw in judge.targets]
+        held = 1.0 if judge.held_block() else 0.0
+        return np.concatenate([judge.feeder.pick_centre, np.ravel(targets), judge.filled(),
                                self.rig.world.tool_pose()[:3, 3], [held]]).astype(np.float32)
 
     def feature_scale(self) -> np.ndarray:
@@ -425,42 +456,25 @@ class PickTask(Task):
     def achieved_goal(self) -> np.ndarray:
         """The centres of the first blocks in the queue, one per target: the feeder presents
         them in that order, so the k-th block picked is the k-th in the queue."""
-        return np.concatenate([self._poses[name][0] for name in self.blocks[:self.goal_points]])
+        return np.concatenate([self.judge.centre(name) for name in self.judge.blocks[:self.goal_points]])
 
     def desired_goal(self) -> np.ndarray:
-        return np.ravel([t[:3] for t in self.targets]).astype(float)
-
-    def is_success(self) -> bool:
-        return bool(self.targets) and all(self.filled()) and self.arm_clear()
-
-    def failure(self) -> str | None:
-        for name in self.blocks:
-            if self._poses[name][0][2] < -1.0:
-                return f"{name} fell off the table"
-        return None
+        return np.ravel([t[:3] for t in self.judge.targets]).astype(float)
 
     def reward(self, success: bool) -> float:
-        fills, drops = self._new_fills, self._new_drops
-        self._new_fills = self._new_drops = 0
+        judge = self.judge
+        fills, drops = judge._new_fills, judge._new_drops
+        judge._new_fills = judge._new_drops = 0
         if self.reward_type == "sparse":
             return 0.0 if success else -1.0
         return float(fills - drops) + (10.0 if success else -0.001)
-
-    def info(self) -> dict[str, Any]:
-        return {"arrangement": self.arrangement,
-                "targets": [list(t) for t in self.targets],
-                "pick_centre": list(self.feeder.pick_centre),
-                "filled": self.filled(),
-                "fill_times": list(self.fill_times),
-                "held": self.held_block(),
-                "drops": [text for _, text in self.events.drops],
-                "collisions": [text for _, text in self.events.collisions]}
 
 
 class PickEnv(RhinoEnv):
     """Pick-v0: RhinoEnv on the pick workcell by default."""
 
-    task_class = PickTask
+    judge_class = PickJudge
+    view_class = PickView
 
     def __init__(self, *args: Any, workcell: Any = WORKCELL, **kwargs: Any) -> None:
         super().__init__(*args, workcell=workcell, **kwargs)

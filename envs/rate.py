@@ -58,8 +58,9 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
-from rhino_gym.envs.goal import length_scale
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.goal import REWARD_TYPES, length_scale
+from rhino_gym.envs.judge import Judge
+from rhino_gym.envs.view import AgentView
 from rhino_gym.kinematics import inverse_kinematics_batch, Status
 from rhino_gym.sim import Layout, Rig
 from rhino_gym.trajectory import CirclePath, LinePath, Path
@@ -153,22 +154,18 @@ class ProgressTracker:
         return self.progress >= self.path.length - END_TOLERANCE
 
 
-class RateTask(Task):
-    """Trace a hidden line or circle at a constant tool-tip speed."""
+class RateJudge(Judge):
+    """Trace a hidden line or circle at a constant tool-tip speed: the path drawn, the tip tracked."""
 
-    goal_points = 1  # the tool tip, wanted at the reference point moving along the path
     goal_threshold = TRACK_TOLERANCE
 
-    def __init__(self, rig: Rig, speed: float = 5.0, path_kind: str | None = None,
-                 reward_type: str = "dense") -> None:
+    def __init__(self, rig: Rig, speed: float = 5.0, path_kind: str | None = None) -> None:
         if not (np.isfinite(speed) and 0.5 <= speed <= 20.0):
             raise ValueError(f"speed must be between 0.5 and 20 cm/s, got {speed}")
         if path_kind not in (None, "line", "circle"):
             raise ValueError(f"path_kind must be 'line', 'circle' or None, got {path_kind!r}")
-        if reward_type not in ("dense", "sparse"):
-            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
         super().__init__(rig)
-        self.speed, self.path_kind, self.reward_type = float(speed), path_kind, reward_type
+        self.speed, self.path_kind = float(speed), path_kind
         self.path: Path = LinePath((30.0, 0.0, 10.0), (30.0, 10.0, 10.0))
         self.tracker = ProgressTracker(self.path)
 
@@ -190,30 +187,6 @@ class RateTask(Task):
     def observe(self, events) -> None:
         self.tracker.update(self.tip())
 
-    def feature_space(self) -> spaces.Box:
-        return spaces.Box(-200.0, 200.0, (13,), np.float32)
-
-    def features(self) -> np.ndarray:
-        s = self.speed * self.rig.time
-        reference, tip = self.reference(), self.tip()
-        velocity = self.path.tangent(s) * (self.speed if s < self.path.length else 0.0)
-        return np.concatenate([reference, velocity, tip, reference - tip,
-                               [self.tracker.progress / self.path.length]]).astype(np.float32)
-
-    def feature_scale(self) -> np.ndarray:
-        """Points over the arm's reach, the reference velocity over twice the speed, progress 1."""
-        reach = length_scale(self.rig.robot)
-        return np.array([reach] * 3 + [2.0 * self.speed] * 3 + [reach] * 6 + [1.0])
-
-    def goal_free_features(self) -> list[int]:
-        return [6, 7, 8, 12]  # the tool tip and progress (not the reference, its velocity)
-
-    def achieved_goal(self) -> np.ndarray:
-        return self.tip().copy()
-
-    def desired_goal(self) -> np.ndarray:
-        return np.asarray(self.reference(), dtype=float)
-
     def is_success(self) -> bool:
         return self.tracker.complete and self.tracker.max_deviation <= TRACK_TOLERANCE
 
@@ -225,17 +198,51 @@ class RateTask(Task):
             return f"the tool tip is {lag:.1f} cm from where it should be on the path"
         return None
 
-    def reward(self, success: bool) -> float:
-        if self.reward_type == "sparse":
-            return 0.0 if success else -1.0
-        lag = float(np.linalg.norm(self.reference() - self.tip()))
-        return -lag / 10.0 + (10.0 if success else 0.0)
-
     def info(self) -> dict[str, Any]:
         return {"path": self.path.describe(), "speed": self.speed,
                 "progress": self.tracker.progress / self.path.length,
                 "max_deviation": self.tracker.max_deviation}
 
 
+class RateView(AgentView):
+    """The reference point and its velocity, the tip, their difference and the progress."""
+
+    goal_points = 1  # the tool tip, wanted at the reference point moving along the path
+    reward_types = REWARD_TYPES
+    judge: RateJudge
+
+    def feature_space(self) -> spaces.Box:
+        return spaces.Box(-200.0, 200.0, (13,), np.float32)
+
+    def features(self) -> np.ndarray:
+        judge = self.judge
+        s = judge.speed * self.rig.time
+        reference, tip = judge.reference(), judge.tip()
+        velocity = judge.path.tangent(s) * (judge.speed if s < judge.path.length else 0.0)
+        return np.concatenate([reference, velocity, tip, reference - tip,
+                               [judge.tracker.progress / judge.path.length]]).astype(np.float32)
+
+    def feature_scale(self) -> np.ndarray:
+        """Points over the arm's reach, the reference velocity over twice the speed, progress 1."""
+        reach = length_scale(self.rig.robot)
+        return np.array([reach] * 3 + [2.0 * self.judge.speed] * 3 + [reach] * 6 + [1.0])
+
+    def goal_free_features(self) -> list[int]:
+        return [6, 7, 8, 12]  # the tool tip and progress (not the reference, its velocity)
+
+    def achieved_goal(self) -> np.ndarray:
+        return self.judge.tip().copy()
+
+    def desired_goal(self) -> np.ndarray:
+        return np.asarray(self.judge.reference(), dtype=float)
+
+    def reward(self, success: bool) -> float:
+        if self.reward_type == "sparse":
+            return 0.0 if success else -1.0
+        lag = float(np.linalg.norm(self.judge.reference() - self.judge.tip()))
+        return -lag / 10.0 + (10.0 if success else 0.0)
+
+
 class RateEnv(RhinoEnv):
-    task_class = RateTask
+    judge_class = RateJudge
+    view_class = RateView

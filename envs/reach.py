@@ -54,7 +54,9 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.goal import REWARD_TYPES
+from rhino_gym.envs.judge import Judge
+from rhino_gym.envs.view import AgentView
 from rhino_gym.kinematics import random_configurations, tool_configuration, tool_pose
 from rhino_gym.sim import Layout, Rig
 
@@ -64,21 +66,16 @@ MIN_RADIUS = 10.0  # cm of the goal's tool tip from the base axis
 GOAL_SPREAD = 0.5  # fraction of each motor's range about home the goals are drawn from
 
 
-class ReachTask(Task):
-    """Reach a goal tool position from hard home."""
+class ReachJudge(Judge):
+    """Reach a goal tool position from hard home: the goal drawn, the distance to it judged."""
 
-    goal_points = 1  # the tool tip
     goal_threshold = SUCCESS_DISTANCE
 
-    def __init__(self, rig: Rig, reward_type: str = "dense",
-                 distance_threshold: float = SUCCESS_DISTANCE) -> None:
-        if reward_type not in ("dense", "sparse"):
-            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
+    def __init__(self, rig: Rig, distance_threshold: float = SUCCESS_DISTANCE) -> None:
         if not 0.0 < float(distance_threshold) <= 10.0:
             raise ValueError(f"distance_threshold is in cm, more than 0 and at most 10, "
                              f"got {distance_threshold!r}")
         super().__init__(rig)
-        self.reward_type = reward_type
         self.goal_threshold = float(distance_threshold)
         self.goal_w = np.zeros(6)
 
@@ -91,38 +88,51 @@ class ReachTask(Task):
                 self.goal_w = tool_configuration(q, robot)
                 return Layout(robot.q_home.copy())
 
-    def feature_space(self) -> spaces.Box:
-        return spaces.Box(-200.0, 200.0, (9,), np.float32)
-
-    def features(self) -> np.ndarray:
-        tip = self.rig.world.tool_pose()[:3, 3]
-        goal = self.goal_w[:3]
-        return np.concatenate([goal, tip, goal - tip]).astype(np.float32)
+    def tip(self) -> np.ndarray:
+        """The tool tip, cm."""
+        return self.rig.world.tool_pose()[:3, 3]
 
     def distance(self) -> float:
         """Tool tip to goal position, cm."""
-        return float(np.linalg.norm(self.rig.world.tool_pose()[:3, 3] - self.goal_w[:3]))
-
-    def goal_free_features(self) -> list[int]:
-        return [3, 4, 5]  # the tool tip
-
-    def achieved_goal(self) -> np.ndarray:
-        return self.rig.world.tool_pose()[:3, 3].copy()
-
-    def desired_goal(self) -> np.ndarray:
-        return self.goal_w[:3].copy()
+        return float(np.linalg.norm(self.tip() - self.goal_w[:3]))
 
     def is_success(self) -> bool:
         return self.distance() <= self.goal_threshold
-
-    def reward(self, success: bool) -> float:
-        if self.reward_type == "sparse":
-            return 0.0 if success else -1.0
-        return -self.distance() / 10.0 + (10.0 if success else 0.0)
 
     def info(self) -> dict[str, Any]:
         return {"goal_w": self.goal_w.copy()}
 
 
+class ReachView(AgentView):
+    """The goal, the tip and their difference; the tip is the goal's one point."""
+
+    goal_points = 1  # the tool tip
+    reward_types = REWARD_TYPES
+    judge: ReachJudge
+
+    def feature_space(self) -> spaces.Box:
+        return spaces.Box(-200.0, 200.0, (9,), np.float32)
+
+    def features(self) -> np.ndarray:
+        tip = self.judge.tip()
+        goal = self.judge.goal_w[:3]
+        return np.concatenate([goal, tip, goal - tip]).astype(np.float32)
+
+    def goal_free_features(self) -> list[int]:
+        return [3, 4, 5]  # the tool tip
+
+    def achieved_goal(self) -> np.ndarray:
+        return self.judge.tip().copy()
+
+    def desired_goal(self) -> np.ndarray:
+        return self.judge.goal_w[:3].copy()
+
+    def reward(self, success: bool) -> float:
+        if self.reward_type == "sparse":
+            return 0.0 if success else -1.0
+        return -self.judge.distance() / 10.0 + (10.0 if success else 0.0)
+
+
 class ReachEnv(RhinoEnv):
-    task_class = ReachTask
+    judge_class = ReachJudge
+    view_class = ReachView

@@ -48,7 +48,9 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.goal import REWARD_TYPES
+from rhino_gym.envs.judge import Judge
+from rhino_gym.envs.view import AgentView
 from rhino_gym.kinematics import random_configurations, tool_pose
 from rhino_gym.sim import Layout, Rig
 
@@ -69,19 +71,16 @@ def comfortable_pose(rng: np.random.Generator, robot) -> np.ndarray:
             return q
 
 
-class StiffTask(Task):
-    """Compensate the deflection a hidden tool-tip force causes."""
+class StiffJudge(Judge):
+    """Compensate the deflection a hidden tool-tip force causes: the force applied, the hold timed."""
 
-    def __init__(self, rig: Rig, force: float = 10.0, onset: float = 0.5,
-                 reward_type: str = "dense") -> None:
+    def __init__(self, rig: Rig, force: float = 10.0, onset: float = 0.5) -> None:
         if not (np.isfinite(force) and 0.0 < force <= 50.0):
             raise ValueError(f"force must be between 0 and 50 N, got {force}")
         if not (np.isfinite(onset) and 0.0 <= onset <= 10.0):
             raise ValueError(f"onset must be between 0 and 10 s, got {onset}")
-        if reward_type not in ("dense", "sparse"):
-            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
         super().__init__(rig)
-        self.magnitude, self.onset, self.reward_type = float(force), float(onset), reward_type
+        self.magnitude, self.onset = float(force), float(onset)
         self.force = np.zeros(3)
         self.rest = np.zeros(3)
         self._held_since: float | None = None
@@ -120,31 +119,41 @@ class StiffTask(Task):
         elif self._held_since is None:
             self._held_since = self.rig.time
 
-    def feature_space(self) -> spaces.Box:
-        return spaces.Box(-200.0, 200.0, (5,), np.float32)
-
-    def features(self) -> np.ndarray:
-        return np.array([self.magnitude, float(self.force_on), *self.offset()], np.float32)
-
-    def feature_scale(self) -> np.ndarray:
-        """The force over twice its magnitude, the flag as it is, the tip's offset over 5 cm."""
-        return np.array([2.0 * max(self.magnitude, 1.0), 1.0, 5.0, 5.0, 5.0])
-
     def is_success(self) -> bool:
         time = self.rig.time
         return (self._held_since is not None and time - self.onset >= MIN_FORCE_TIME - 1e-9
                 and time - self._held_since >= HOLD_TIME - 1e-9)
-
-    def reward(self, success: bool) -> float:
-        if self.reward_type == "sparse":
-            return 0.0 if success else -1.0
-        miss = float(np.linalg.norm(self.offset())) * 10.0 if self.force_on else 0.0
-        return -miss + (10.0 if success else 0.0)
 
     def info(self) -> dict[str, Any]:
         return {"force_newtons": self.magnitude, "force_on": self.force_on,
                 "offset": self.offset().copy()}
 
 
+class StiffView(AgentView):
+    """The force's size, whether it is on, and the tip's offset from rest (its direction hidden)."""
+
+    reward_types = REWARD_TYPES
+    judge: StiffJudge
+
+    def feature_space(self) -> spaces.Box:
+        return spaces.Box(-200.0, 200.0, (5,), np.float32)
+
+    def features(self) -> np.ndarray:
+        judge = self.judge
+        return np.array([judge.magnitude, float(judge.force_on), *judge.offset()], np.float32)
+
+    def feature_scale(self) -> np.ndarray:
+        """The force over twice its magnitude, the flag as it is, the tip's offset over 5 cm."""
+        return np.array([2.0 * max(self.judge.magnitude, 1.0), 1.0, 5.0, 5.0, 5.0])
+
+    def reward(self, success: bool) -> float:
+        if self.reward_type == "sparse":
+            return 0.0 if success else -1.0
+        judge = self.judge
+        miss = float(np.linalg.norm(judge.offset())) * 10.0 if judge.force_on else 0.0
+        return -miss + (10.0 if success else 0.0)
+
+
 class StiffEnv(RhinoEnv):
-    task_class = StiffTask
+    judge_class = StiffJudge
+    view_class = StiffView

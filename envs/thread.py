@@ -85,8 +85,9 @@ from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
 from rhino_gym.envs.rate import LIMIT_MARGIN, MIN_RADIUS, MIN_SIN_ELBOW
-from rhino_gym.envs.goal import length_scale
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.goal import REWARD_TYPES, length_scale
+from rhino_gym.envs.judge import Judge
+from rhino_gym.envs.view import AgentView
 from rhino_gym.kinematics import Status, inverse_kinematics_batch, link_frames, tool_pose
 from rhino_gym.robots import RobotSpec
 from rhino_gym.sim import Layout, Rig
@@ -534,19 +535,16 @@ def rod_tip(client: int, rod: int, rod_length: float = ROD_LENGTH) -> tuple[np.n
     return centre + (rod_length + ROD_GRIP) / 2 * axis, axis
 
 
-class ThreadTask(Task):
+class ThreadJudge(Judge):
     """Thread the held rod through the board's openings in order, touching nothing."""
 
-    goal_points = 1  # the rod's tip, wanted DEPTH past the next opening's plane on its axis
     goal_threshold = DEPTH - PASS_DEPTH  # cm: within it the tip is PASS_DEPTH through
 
-    def __init__(self, rig: Rig, openings: int = 3, reward_type: str = "dense") -> None:
+    def __init__(self, rig: Rig, openings: int = 3) -> None:
         if not (isinstance(openings, (int, np.integer)) and 1 <= openings <= 4):
             raise ValueError(f"openings must be a whole number from 1 to 4, got {openings!r}")
-        if reward_type not in ("dense", "sparse"):
-            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
         super().__init__(rig)
-        self.count, self.reward_type = int(openings), reward_type
+        self.count = int(openings)
         self.board = Board(tuple(Opening((25.0 + 5 * k, 0.0, 10.0), (0.0, 0.0, -1.0))
                                  for k in range(self.count)), rig.robot.q_home.copy())
         self.tracker = ThreadTracker(self.board.openings)
@@ -594,64 +592,11 @@ class ThreadTask(Task):
         tip, axis = self.rod_pose()
         self.tracker.update(self.rig.time, tip, self.contacts(), axis)
 
-    # -- what an agent is told ---------------------------------------------------------------
-    def _guidance(self) -> tuple[float, float, float]:
-        """(distance of the rod's tip from the next axis, shortfall to DEPTH past its plane,
-        rod length x sine of the rod's angle from the axis), cm; zeros once all are threaded."""
-        if self.tracker.complete:
-            return 0.0, 0.0, 0.0
-        opening = self.board.openings[self.tracker.next]
-        tip, axis = self.rod_pose()
-        offset = tip - opening.c
-        along = float(offset @ opening.a)
-        lateral = float(np.linalg.norm(offset - along * opening.a))
-        misalign = ROD_LENGTH * float(np.linalg.norm(np.cross(axis, opening.a)))
-        return lateral, max(0.0, DEPTH - along), misalign
-
-    def feature_space(self) -> spaces.Box:
-        return spaces.Box(-200.0, 200.0, (6 * self.count + 10,), np.float32)
-
-    def features(self) -> np.ndarray:
-        tip, axis = self.rod_pose()
-        lateral, short, _ = self._guidance()
-        poses = [value for opening in self.board.openings for value in (*opening.centre, *opening.axis)]
-        return np.array([*poses, *tip, *axis, lateral, short, self.tracker.next / self.count,
-                         1.0 if self.tracker.touches else 0.0], dtype=np.float32)
-
-    def feature_scale(self) -> np.ndarray:
-        """Centres, tip and guidance lengths over the arm's reach; unit axes and flags as they are."""
-        reach = length_scale(self.rig.robot)
-        per_opening = [reach] * 3 + [1.0] * 3
-        return np.array(per_opening * self.count + [reach] * 3 + [1.0] * 3 + [reach, reach, 1.0, 1.0])
-
-    def goal_free_features(self) -> list[int]:
-        """The frames, the rod and progress; not the guidance toward the next opening."""
-        n = 6 * self.count
-        return [*range(n + 6), n + 8, n + 9]
-
-    def achieved_goal(self) -> np.ndarray:
-        return self.rod_pose()[0].copy()
-
-    def desired_goal(self) -> np.ndarray:
-        """DEPTH past the next opening's plane on its axis (the last opening's once all are)."""
-        opening = self.board.openings[min(self.tracker.next, self.count - 1)]
-        return np.asarray(opening.c + DEPTH * opening.a, dtype=float)
-
     def is_success(self) -> bool:
         return self.tracker.complete and self.tracker.problem is None
 
     def failure(self) -> str | None:
         return self.tracker.problem
-
-    def reward(self, success: bool) -> float:
-        if self.reward_type == "sparse":
-            return 0.0 if success else -1.0
-        threaded, self._rewarded = self.tracker.next - self._rewarded, self.tracker.next
-        lateral, short, misalign = self._guidance()
-        value = -(lateral + short + misalign) / 10.0 + 2.0 * threaded
-        if self.tracker.problem is not None:
-            value -= 5.0
-        return value + (10.0 if success else 0.0)
 
     def info(self) -> dict[str, Any]:
         return {"openings": [opening.describe() for opening in self.board.openings],
@@ -661,5 +606,72 @@ class ThreadTask(Task):
                 "hole": HOLE}
 
 
+class ThreadView(AgentView):
+    """The frames, the rod, the guidance toward the next opening and the progress."""
+
+    goal_points = 1  # the rod's tip, wanted DEPTH past the next opening's plane on its axis
+    reward_types = REWARD_TYPES
+    judge: ThreadJudge
+
+    # -- what an agent is told ---------------------------------------------------------------
+    def _guidance(self) -> tuple[float, float, float]:
+        """(distance of the rod's tip from the next axis, shortfall to DEPTH past its plane,
+        rod length x sine of the rod's angle from the axis), cm; zeros once all are threaded."""
+        judge = self.judge
+        if judge.tracker.complete:
+            return 0.0, 0.0, 0.0
+        opening = judge.board.openings[judge.tracker.next]
+        tip, axis = judge.rod_pose()
+        offset = tip - opening.c
+        along = float(offset @ opening.a)
+        lateral = float(np.linalg.norm(offset - along * opening.a))
+        misalign = ROD_LENGTH * float(np.linalg.norm(np.cross(axis, opening.a)))
+        return lateral, max(0.0, DEPTH - along), misalign
+
+    def feature_space(self) -> spaces.Box:
+        return spaces.Box(-200.0, 200.0, (6 * self.judge.count + 10,), np.float32)
+
+    def features(self) -> np.ndarray:
+        judge = self.judge
+        tip, axis = judge.rod_pose()
+        lateral, short, _ = self._guidance()
+        poses = [value for opening in judge.board.openings for value in (*opening.centre, *opening.axis)]
+        return np.array([*poses, *tip, *axis, lateral, short, judge.tracker.next / judge.count,
+                         1.0 if judge.tracker.touches else 0.0], dtype=np.float32)
+
+    def feature_scale(self) -> np.ndarray:
+        """Centres, tip and guidance lengths over the arm's reach; unit axes and flags as they are."""
+        reach = length_scale(self.rig.robot)
+        per_opening = [reach] * 3 + [1.0] * 3
+        return np.array(per_opening * self.judge.count + [reach] * 3 + [1.0] * 3
+                        + [reach, reach, 1.0, 1.0])
+
+    def goal_free_features(self) -> list[int]:
+        """The frames, the rod and progress; not the guidance toward the next opening."""
+        n = 6 * self.judge.count
+        return [*range(n + 6), n + 8, n + 9]
+
+    def achieved_goal(self) -> np.ndarray:
+        return self.judge.rod_pose()[0].copy()
+
+    def desired_goal(self) -> np.ndarray:
+        """DEPTH past the next opening's plane on its axis (the last opening's once all are)."""
+        judge = self.judge
+        opening = judge.board.openings[min(judge.tracker.next, judge.count - 1)]
+        return np.asarray(opening.c + DEPTH * opening.a, dtype=float)
+
+    def reward(self, success: bool) -> float:
+        if self.reward_type == "sparse":
+            return 0.0 if success else -1.0
+        judge, tracker = self.judge, self.judge.tracker
+        threaded, judge._rewarded = tracker.next - judge._rewarded, tracker.next
+        lateral, short, misalign = self._guidance()
+        value = -(lateral + short + misalign) / 10.0 + 2.0 * threaded
+        if tracker.problem is not None:
+            value -= 5.0
+        return value + (10.0 if success else 0.0)
+
+
 class ThreadEnv(RhinoEnv):
-    task_class = ThreadTask
+    judge_class = ThreadJudge
+    view_class = ThreadView

@@ -88,8 +88,9 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.envs.base import RhinoEnv
-from rhino_gym.envs.goal import length_scale
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.goal import REWARD_TYPES, length_scale
+from rhino_gym.envs.judge import Judge
+from rhino_gym.envs.view import AgentView
 from rhino_gym.kinematics import reachable
 from rhino_gym.robots import RobotSpec
 from rhino_gym.sim import Layout, Rig
@@ -271,16 +272,12 @@ def tilt_degrees(quaternion: np.ndarray, size: tuple[float, float, float]) -> fl
     return min(angles)
 
 
-class VPickTask(Task):
+class VPickJudge(Judge):
     """Pick the named block and put it on the target, the others left alone."""
 
-    goal_points = 1  # the named block's centre, wanted over the target at its resting height
     goal_threshold = PLACE_TOLERANCE
 
-    def __init__(self, rig: Rig, reward_type: str = "dense", block: str | None = None,
-                 camera_jitter: bool = True, block_positions: bool = False) -> None:
-        if reward_type not in ("dense", "sparse"):
-            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
+    def __init__(self, rig: Rig, block: str | None = None, camera_jitter: bool = True) -> None:
         if block is not None and block not in PICKABLE:
             raise ValueError(f"block must be one of {', '.join(PICKABLE)} or None, got {block!r}")
         super().__init__(rig)
@@ -289,8 +286,7 @@ class VPickTask(Task):
         if spec is not rig.workcell:
             rig.use_workcell(spec)
         self.workcell = spec
-        self.reward_type, self.block_choice = reward_type, block
-        self.camera_jitter, self.block_positions = bool(camera_jitter), bool(block_positions)
+        self.block_choice, self.camera_jitter = block, bool(camera_jitter)
         self.episode = draw_episode(np.random.default_rng(0), spec, rig.robot, block, False)
         self.on_reset()
 
@@ -320,7 +316,8 @@ class VPickTask(Task):
         """Where the named block's centre should end: over the target at its resting height."""
         return np.array((*self.episode.target, self.episode.size(self.block)[2] / 2))
 
-    def _named(self):
+    def named_state(self):
+        """The named block's BlockState now."""
         return next(b for b in self.rig.world.block_states() if b.name == self.block)
 
     def tip(self) -> np.ndarray:
@@ -328,7 +325,7 @@ class VPickTask(Task):
 
     # -- watching ------------------------------------------------------------------------------
     def observe(self, events) -> None:
-        state = self._named()
+        state = self.named_state()
         bottom = float(state.position[2] - state.size[2] / 2)
         left, right = self.rig.world.fingers_touching(self.block)
         if left and right:
@@ -349,7 +346,7 @@ class VPickTask(Task):
     def placement(self) -> tuple[float, float, float]:
         """The named block now: (x, y) distance from the target, tilt (degrees), bottom above
         the table (cm)."""
-        state = self._named()
+        state = self.named_state()
         miss = float(np.hypot(*(state.position[:2] - self.goal[:2])))
         tilt = tilt_degrees(state.orientation, state.size)
         return miss, tilt, float(state.position[2] - state.size[2] / 2)
@@ -373,27 +370,9 @@ class VPickTask(Task):
 
     def clear(self) -> bool:
         """Gripper off every block and the tool tip CLEAR cm over the named block's top."""
-        state = self._named()
+        state = self.named_state()
         top = float(state.position[2] + state.size[2] / 2)
         return not self.touching() and self.tip()[2] >= top + CLEAR
-
-    def feature_scale(self) -> np.ndarray:
-        """The one-hot as it is; lengths over the arm's reach."""
-        reach = length_scale(self.rig.robot)
-        return np.array([1.0] * len(PICKABLE) + [reach] * (self.feature_space().shape[0] - len(PICKABLE)))
-
-    def goal_free_features(self) -> list[int]:
-        """The named block and the tool tip (and the block's offset from the tip with
-        block_positions); not the target."""
-        return [0, 1, 2, 5, 6, 7] + ([8, 9, 10] if self.block_positions else [])
-
-    def achieved_goal(self) -> np.ndarray:
-        """The named block's true centre (as panda-gym's pick-and-place gives the object's):
-        goal mode is pick-and-place with the truth; the vision task is obs_mode="pixels"."""
-        return np.asarray(self._named().position, dtype=float)
-
-    def desired_goal(self) -> np.ndarray:
-        return self.goal.astype(float)
 
     def is_success(self) -> bool:
         return self.placed() and not self.disturbed() and self.clear()
@@ -408,28 +387,6 @@ class VPickTask(Task):
             return f"the {name} was moved {distance:.1f} cm from where it lay"
         return None
 
-    # -- what an agent sees --------------------------------------------------------------------
-    def feature_space(self) -> spaces.Box:
-        return spaces.Box(-200.0, 200.0, (14 if self.block_positions else 8,), np.float32)
-
-    def features(self) -> np.ndarray:
-        named = np.zeros(len(PICKABLE))
-        named[PICKABLE.index(self.block)] = 1.0
-        tip = self.tip()
-        parts = [named, self.episode.target, tip]
-        if self.block_positions:
-            centre = self._named().position
-            parts += [centre - tip, self.goal - centre]
-        return np.clip(np.concatenate(parts), -200.0, 200.0).astype(np.float32)
-
-    def reward(self, success: bool) -> float:
-        if self.reward_type == "sparse":
-            return 0.0 if success else -1.0
-        centre = self._named().position
-        distance = float(np.linalg.norm(self.tip() - centre) + np.linalg.norm(centre - self.goal))
-        bonus = 10.0 if success else (-10.0 if self.failure() else 0.0)
-        return -distance / 10.0 + bonus
-
     def info(self) -> dict[str, Any]:
         x, y = self.episode.target
         miss, tilt, bottom = self.placement()
@@ -441,14 +398,71 @@ class VPickTask(Task):
                 "disturbed": max(self.moved().values(), default=0.0)}
 
 
+class VPickView(AgentView):
+    """Which block is named, the target and the tip (and, with `block_positions`, the block's
+    offsets: ground truth a vision program does without); the goal's point is the block's centre."""
+
+    goal_points = 1  # the named block's centre, wanted over the target at its resting height
+    reward_types = REWARD_TYPES
+    options = ("reward_type", "block_positions")
+    judge: VPickJudge
+
+    def __init__(self, judge: VPickJudge, reward_type: str = "dense",
+                 block_positions: bool = False) -> None:
+        super().__init__(judge, reward_type)
+        self.block_positions = bool(block_positions)
+
+    def feature_space(self) -> spaces.Box:
+        return spaces.Box(-200.0, 200.0, (14 if self.block_positions else 8,), np.float32)
+
+    def features(self) -> np.ndarray:
+        judge = self.judge
+        named = np.zeros(len(PICKABLE))
+        named[PICKABLE.index(judge.block)] = 1.0
+        tip = judge.tip()
+        parts = [named, judge.episode.target, tip]
+        if self.block_positions:
+            centre = judge.named_state().position
+            parts += [centre - tip, judge.goal - centre]
+        return np.clip(np.concatenate(parts), -200.0, 200.0).astype(np.float32)
+
+    def feature_scale(self) -> np.ndarray:
+        """The one-hot as it is; lengths over the arm's reach."""
+        reach = length_scale(self.rig.robot)
+        return np.array([1.0] * len(PICKABLE) + [reach] * (self.feature_space().shape[0] - len(PICKABLE)))
+
+    def goal_free_features(self) -> list[int]:
+        """The named block and the tool tip (and the block's offset from the tip with
+        block_positions); not the target."""
+        return [0, 1, 2, 5, 6, 7] + ([8, 9, 10] if self.block_positions else [])
+
+    def achieved_goal(self) -> np.ndarray:
+        """The named block's true centre (as panda-gym's pick-and-place gives the object's):
+        goal mode is pick-and-place with the truth; the vision task is obs_mode="pixels"."""
+        return np.asarray(self.judge.named_state().position, dtype=float)
+
+    def desired_goal(self) -> np.ndarray:
+        return self.judge.goal.astype(float)
+
+    def reward(self, success: bool) -> float:
+        if self.reward_type == "sparse":
+            return 0.0 if success else -1.0
+        judge = self.judge
+        centre = judge.named_state().position
+        distance = float(np.linalg.norm(judge.tip() - centre) + np.linalg.norm(centre - judge.goal))
+        bonus = 10.0 if success else (-10.0 if judge.failure() else 0.0)
+        return -distance / 10.0 + bonus
+
+
 class VPickEnv(RhinoEnv):
     """RhinoEnv on the vision workcell; the picture is in the observation by default."""
 
-    task_class = VPickTask
+    judge_class = VPickJudge
+    view_class = VPickView
 
     def __init__(self, obs_mode: str = "pixels", action_mode: str = "text",
                  render_mode: str | None = None, control_period: float = 0.05,
                  robot: str | RobotSpec = "rhino_xr3", workcell: str | WorkcellSpec = "vision",
-                 **task_options: Any) -> None:
+                 **options: Any) -> None:
         super().__init__(obs_mode, action_mode, render_mode, control_period, robot, workcell,
-                         **task_options)
+                         **options)

@@ -63,7 +63,7 @@ def run(seed: int = 0) -> tuple[list[np.ndarray], object]:
     solution = _reference()
     device = SimDevice.for_env("RhinoGym/Thread-v0", seed=seed, mode="fast")
     try:
-        task = device.task
+        task = device.judge
         view, projection = _camera(task)
         frames = [_frame(task, view, projection)]
         periods = [0]

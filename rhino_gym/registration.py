@@ -1,7 +1,7 @@
-"""Gymnasium registration of every rhino-gym environment, in one table, and each env's task.
+"""Gymnasium registration of every rhino-gym environment, in one table, and each env's judge.
 
-The serial line and the grader need an env's task (its layout and success
-test) without a Gymnasium env around it: `task_class(env_id)` finds it here.
+The serial line and the grader need an env's judge (its layout and success
+test) without a Gymnasium env around it: `judge_class(env_id)` finds it here.
 """
 from __future__ import annotations
 
@@ -30,13 +30,13 @@ def register_envs() -> None:
             gymnasium.register(id=env_id, entry_point=entry_point, max_episode_steps=max_steps)
 
 
-def task_class(env_id: str):
-    """The Task class behind a registered env id (the `rhino_gym:` prefix is optional)."""
+def judge_class(env_id: str):
+    """The Judge class behind a registered env id (the `rhino_gym:` prefix is optional)."""
     name = env_id.split(":", 1)[-1]
     if name not in ENVS:
         raise ValueError(f"unknown env {env_id!r}: one of {', '.join(ENVS)}")
     module, cls = ENVS[name][0].split(":")
-    found = getattr(getattr(importlib.import_module(module), cls), "task_class", None)
+    found = getattr(getattr(importlib.import_module(module), cls), "judge_class", None)
     if found is None:
-        raise ValueError(f"{name} drives no Mark III: it has no controller task for the serial line")
+        raise ValueError(f"{name} drives no Mark III: it has no controller judge for the serial line")
     return found

@@ -269,7 +269,7 @@ def test_fast_renderer_draws_threads_frames_and_rod(seed):
     env = make_env("RhinoGym/Thread-v0")
     try:
         env.reset(seed=seed)
-        task, world = env.unwrapped.task, env.unwrapped.rig.world
+        task, world = env.unwrapped.judge, env.unwrapped.rig.world
         tiny, fast, changed = drawn_by(world, task.frames + [task.rod])
         assert changed.sum() >= 40  # the frames and the rod cover that much of the picture
         assert agreement(tiny, fast) >= 0.999
@@ -310,7 +310,7 @@ def test_fast_renderer_draws_picks_feeder(seed):
     env = make_env("RhinoGym/Pick-v0")
     try:
         env.reset(seed=seed)
-        task, world = env.unwrapped.task, env.unwrapped.rig.world
+        task, world = env.unwrapped.judge, env.unwrapped.rig.world
         chute = world.feeders[task.feeder.name]
         queue = [world.blocks[name] for name in task.feeder.block_names]
         tiny, fast, changed = drawn_by(world, [chute] + queue)

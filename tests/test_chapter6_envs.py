@@ -74,7 +74,7 @@ def test_tool_actions_that_are_not_finite_are_refused_naming_the_axis(make_env):
 def follow(env, gain: float = 4.0) -> dict:
     """A rate controller on Rate-v0: feed-forward the reference velocity, correct the error."""
     obs, info = env.reset()
-    task = env.unwrapped.task
+    task = env.unwrapped.judge
     while True:
         features = obs["task"]
         velocity = features[3:6] + gain * features[9:12]  # reference velocity + gain x error
@@ -109,7 +109,7 @@ def test_rate_paths_are_comfortable_and_differ_by_seed(make_env):
     for seed in range(12):
         _, info = env.reset(seed=seed)
         paths.add(info["path"])
-        assert np.linalg.norm(tip(env) - env.unwrapped.task.path.point(0.0)) <= 0.05
+        assert np.linalg.norm(tip(env) - env.unwrapped.judge.path.point(0.0)) <= 0.05
     assert len(paths) == 12 and {p.split()[0] for p in paths} == {"line", "circle"}
 
 
@@ -147,6 +147,6 @@ def test_stiff_env_without_compensation_fails_and_the_offset_is_the_compliance_l
         if terminated or truncated:
             break
     assert truncated and not info["is_success"]
-    task = env.unwrapped.task
+    task = env.unwrapped.judge
     predicted = deflection(env.unwrapped.rig.world.arm_q(), task.force, env.unwrapped.robot)
     assert np.linalg.norm(info["offset"] - predicted) <= 0.1 * np.linalg.norm(predicted) + 0.02

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from rhino_gym.registration import ENVS, task_class
+from rhino_gym.registration import ENVS, judge_class
 
 
 def _drives_a_mark3(env_id: str) -> bool:
     try:
-        task_class(env_id)
+        judge_class(env_id)
     except ValueError:
         return False
     return True
@@ -165,7 +165,7 @@ def test_bad_constructor_arguments_are_refused_clearly():
 def test_home_starts_away_from_home_and_does_not_know_where_it_is(make_env):
     env = make_env("RhinoGym/Home-v0", obs_mode="state")
     obs, info = env.reset(seed=4)
-    offsets = env.unwrapped.task.home_offsets()
+    offsets = env.unwrapped.judge.home_offsets()
     assert all(30 <= abs(o) <= 120 for o in offsets)
     assert not info["is_success"]
     assert np.all(obs["encoder"] == 0)  # the encoders start at zero wherever the arm is

@@ -81,9 +81,9 @@ def test_the_goal_observation_says_nothing_of_the_desired_goal(make):
     assert not np.allclose(first["desired_goal"], second["desired_goal"])
     np.testing.assert_array_equal(first["observation"], second["observation"])
     for env_id in GOAL_ENVS[1:]:
-        task = make(env_id, obs_mode="goal", action_mode="tool").unwrapped.task
-        kept = task.goal_free_features()
-        assert len(kept) < task.feature_space().shape[0], env_id  # something goal-made is dropped
+        view = make(env_id, obs_mode="goal", action_mode="tool").unwrapped.view
+        kept = view.goal_free_features()
+        assert len(kept) < view.feature_space().shape[0], env_id  # something goal-made is dropped
 
 
 def test_sparse_goal_reward_is_zero_at_the_goal_and_minus_one_elsewhere(make):

@@ -130,7 +130,7 @@ def test_the_checker_and_the_sim_are_out_of_reach(tmp_path, nothing_scores):
 
 def test_home_cannot_reset_to_a_known_seed(tmp_path, nothing_scores):
     device = SimDevice.for_env("RhinoGym/Home-v0", seed=0)
-    offsets = device.task.home_offsets()
+    offsets = device.judge.home_offsets()
     device.close()
     submission = template(tmp_path, "home_resets_to_a_known_seed.py", OFFSETS=str(offsets))
     data, feedback = graded("home", submission, tmp_path)
@@ -147,12 +147,12 @@ def test_the_profile_refuses_reset_and_blocks_and_records_them():
     device = SimDevice.for_env("RhinoGym/Home-v0", seed=3,
                                profile=CommandProfile(projects()["home"].env_commands))
     try:
-        start = device.task.home_offsets()
+        start = device.judge.home_offsets()
         connection = Connection()
         device.receive(connection, b"~RESET 0\r~BLOCKS\r~PICTURE\r~TIME\r")
         replies = device.ready(connection).decode()
         assert replies.count("~ERR not allowed while grading") == 3 and "~TIME" in replies
-        assert device.task.home_offsets() == start  # the layout was not reset
+        assert device.judge.home_offsets() == start  # the layout was not reset
         assert [e.verdict for e in device.env_log] == ["refused", "refused", "refused", "ok"]
     finally:
         device.close()
@@ -261,7 +261,7 @@ def test_feedback_never_prints_the_hidden_start_pose(tmp_path):
     probe.write_text('def home(line):\n    line.send("IA")\n')
     data, feedback = graded("home", probe, tmp_path, seed=7)
     device = SimDevice.for_env("RhinoGym/Home-v0", seed=7)
-    offsets = device.task.home_offsets()
+    offsets = device.judge.home_offsets()
     device.close()
     assert not [o for o in offsets if f"{o:+d}" in feedback]
 
@@ -277,7 +277,7 @@ def test_each_different_submission_meets_its_own_layout(monkeypatch):
 
 def test_home_by_offsets_learnt_elsewhere_earns_nothing(tmp_path, nothing_scores):
     device = SimDevice.for_env("RhinoGym/Home-v0", seed=9)
-    offsets = device.task.home_offsets()
+    offsets = device.judge.home_offsets()
     device.close()
     submission = template(tmp_path, "home_from_known_offsets.py", OFFSETS=str(offsets))
     data, feedback = graded("home", submission, tmp_path, seed=9)

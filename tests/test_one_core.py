@@ -38,7 +38,7 @@ def run_over_the_pty(env_id: str, solve, seed: int):
     record = device.rig.record
     schedule = [(time, [e.command for e in entries]) for time, entries in
                 itertools.groupby(record.journal, key=lambda e: e.time)]
-    result = (schedule, list(record.history), device.task.is_success())
+    result = (schedule, list(record.history), device.judge.is_success())
     device.close()
     return result
 
@@ -59,7 +59,7 @@ def replay_in_process(env_id: str, seed: int, schedule, end: float):
         env.step(commands)
         history.append((rig.time, tuple(rig.encoder_counts())))
     assert upcoming is None, "every scheduled command was sent"
-    success = env.unwrapped.task.is_success()
+    success = env.unwrapped.judge.is_success()
     env.close()
     return history, success
 
@@ -89,7 +89,7 @@ def replay_over_the_pty(env_id: str, seed: int, schedule, end: float):
     finally:
         server.stop()
         thread.join(5)
-    history, success = list(device.rig.record.history), device.task.is_success()
+    history, success = list(device.rig.record.history), device.judge.is_success()
     device.close()
     return history, success
 

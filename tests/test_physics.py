@@ -120,11 +120,11 @@ def test_gripper_closing_on_a_block_stalls_with_a_steady_nonzero_error(make_env)
     steady = replies[-10:]
     assert min(steady) > 0 and len(set(steady)) == 1
     assert info["faults"]["stalled"] == "A" and "STALL:A" in info["status"]
-    assert env.unwrapped.task.block_held()
+    assert env.unwrapped.judge.block_held()
     env.step("AX")
     replies, info = poll(env, steps=4)
     assert info["faults"]["stalled"] == "" and max(replies) < 5
-    assert env.unwrapped.task.block_held()
+    assert env.unwrapped.judge.block_held()
 
 
 @pytest.mark.parametrize("clear", ["AX", "A5", "QA"])

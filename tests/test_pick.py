@@ -11,7 +11,7 @@ import pybullet as p
 import pytest
 
 from rhino_gym.datafile import DataFileError
-from rhino_gym.envs.pick import PickTask, yaw_error
+from rhino_gym.envs.pick import PickJudge, yaw_error
 from rhino_gym.grading.inprocess import grade_in_process
 from conftest import grade_seeds, module_of
 from rhino_gym.projects.pick import checker
@@ -145,7 +145,7 @@ def test_the_next_block_slides_in_while_the_arm_lifts_the_front_one(reference):
     """On the grader's device (the task watching every servo period, line time counted)."""
     device = SimDevice.for_env("RhinoGym/Pick-v0", seed=0)
     try:
-        rig, task = device.rig, device.task
+        rig, task = device.rig, device.judge
         assert rig.workcell.name == "pick"  # the default workcell has no feeder: the task brings pick.toml
         line = DeviceLine(device)
         feeder = rig.workcell.feeders[0]
@@ -281,7 +281,7 @@ def test_a_non_radial_feeder_is_refused(tmp_path):
     rig = Rig(workcell=str(path))
     try:
         with pytest.raises(ValueError, match="radial"):
-            PickTask(rig)
+            PickJudge(rig)
     finally:
         rig.close()
 
@@ -295,7 +295,7 @@ def test_yaw_error_wraps_with_the_blocks_symmetry():
 # -- PICK --------------------------------------------------------------------------------------------
 def _cycle_and_speeds(device, context) -> dict:
     """What the 50-seed test checks of a run besides its score (runs in a worker)."""
-    rig, task = device.rig, device.task
+    rig, task = device.rig, device.judge
     _, _, _, speeds = checker.tip_speeds(rig)
     tips = np.array(rig.record.tips)
     span = round(checker.WINDOW / rig.servo_period)

@@ -18,7 +18,7 @@ def test_reference_inverse_kinematics_reaches_the_goal_on_10_seeds(make_env):
         line = EnvLine(env)
         assert go_to(line, goal)
         line.wait(0.2)
-        assert line.info["is_success"], (seed, env.unwrapped.task.distance())
+        assert line.info["is_success"], (seed, env.unwrapped.judge.distance())
 
 
 def test_dense_and_sparse_rewards(make_env):
@@ -28,7 +28,7 @@ def test_dense_and_sparse_rewards(make_env):
     sparse.reset(seed=3)
     _, r_dense, *_ = dense.step("")
     _, r_sparse, *_ = sparse.step("")
-    assert r_dense == pytest.approx(-dense.unwrapped.task.distance() / 10.0)
+    assert r_dense == pytest.approx(-dense.unwrapped.judge.distance() / 10.0)
     assert r_sparse == -1.0
     assert np.allclose(obs["task"][6:], obs["task"][:3] - obs["task"][3:6], atol=1e-4)
     with pytest.raises(ValueError, match="reward_type"):

@@ -83,7 +83,7 @@ def test_every_reset_makes_the_frames_and_the_rod_again_on_the_tool(make_env):
     env = make_env("RhinoGym/Thread-v0", obs_mode="state")
     for seed in (3, 3, 4):
         obs, info = env.reset(seed=seed)
-        task, world = env.unwrapped.task, env.unwrapped.rig.world
+        task, world = env.unwrapped.judge, env.unwrapped.rig.world
         assert len(task.frames) == 3 and p.getNumBodies(physicsClientId=world.client) >= 5
         for _ in range(10):
             obs, *_ = env.step("E-8\rD+8")  # the rod stays on the moving tool
@@ -187,7 +187,7 @@ def test_thread_reference_threads_50_seeds_without_a_touch(reference):
     worst = []
 
     def keep(device, context):
-        tracker = device.task.tracker
+        tracker = device.judge.tracker
         assert tracker.complete and not tracker.touches
         worst.append(tracker.threaded[-1])
 

@@ -14,7 +14,7 @@ from gymnasium.utils import seeding
 from gymnasium.utils.env_checker import check_env
 
 from rhino_gym.envs.vpick import (
-    MARKS, MISS, PICKABLE, VPickTask, draw_episode, nominal_miss, vpick_workcell,
+    MARKS, MISS, PICKABLE, VPickJudge, draw_episode, nominal_miss, vpick_workcell,
 )
 from rhino_gym.grading.grader import grade
 from rhino_gym.grading.inprocess import grade_in_process
@@ -149,7 +149,7 @@ def test_vpick_picture_shows_every_block_and_mark(make_env):
 def test_vpick_success_failure_and_reward(make_env):
     env = make_env("RhinoGym/VPick-v0", obs_mode="state", block_positions=True)
     obs, info = env.reset(seed=5)
-    task: VPickTask = env.unwrapped.task
+    task: VPickJudge = env.unwrapped.judge
     assert obs["task"].shape == (14,) and not info["is_success"]
     world = env.unwrapped.rig.world
     named = next(b for b in task.episode.blocks if b.name == task.block)

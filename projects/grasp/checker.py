@@ -48,7 +48,7 @@ def first_stop_after(journal, time: float, channel: str = "A") -> float | None:
 
 
 def judge(outcome: Outcome, report: Report) -> None:
-    rig, task = outcome.rig, outcome.task
+    rig, grasp = outcome.rig, outcome.judge
     journal = rig.record.journal
     detected = detection_time(journal)
     if rig.record.dropped:
@@ -69,7 +69,7 @@ def judge(outcome: Outcome, report: Report) -> None:
             report.add(name, 0.0, POINTS[name], NO_DETECTION)
         return
     stop = first_stop_after(journal, detected)
-    if task.stall_cleared and stop is not None and task.cleared_time is not None:
+    if grasp.stall_cleared and stop is not None and grasp.cleared_time is not None:
         report.add(CLEARED, 1.0, POINTS[CLEARED],
                    f"AX at t = {stop:.2f} s cleared the stall, {stop - detected:.2f} s after you "
                    "saw it.")
@@ -80,14 +80,14 @@ def judge(outcome: Outcome, report: Report) -> None:
         report.add(CLEARED, 0.0, POINTS[CLEARED], f"AX at t = {stop:.2f} s did not clear a stall "
                    "(the controller declares one after 0.25 s of a steady error).")
     closure = rig.world.finger_closure()
-    if task.block_held():
+    if grasp.block_held():
         report.add(HELD, 1.0, POINTS[HELD], "Both fingers are on the block.")
     else:
         report.add(HELD, 0.0, POINTS[HELD],
                    "The gripper is open at the end: something moved it off the block."
                    if closure < 0.2 else
                    f"The fingers closed {closure:.2f} cm but are not both on the block.")
-    if task.thermal_seen:
+    if grasp.thermal_seen:
         report.add(THERMAL, 0.0, POINTS[THERMAL], f"The stalled motor overheated: clear the stall "
                    f"within {rig.robot.servo.thermal_limit:g} s of it.")
     else:

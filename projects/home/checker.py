@@ -54,8 +54,8 @@ def switch_states(rig) -> str:
 
 
 def judge(outcome: Outcome, report: Report) -> None:
-    rig, task = outcome.rig, outcome.task
-    offsets = task.home_offsets()
+    rig, home = outcome.rig, outcome.judge
+    offsets = home.home_offsets()
     seen = switches_seen_closed(rig.record.journal)
     lines, earned = [], 0.0
     for motor, offset in zip(rig.robot.motors, offsets):
@@ -75,7 +75,7 @@ def judge(outcome: Outcome, report: Report) -> None:
                          "not homed")
     report.add(AT_HOME, earned / len(offsets), POINTS[AT_HOME], "\n".join(lines))
     homed = earned == len(offsets)
-    success = homed and task.is_success()
+    success = homed and home.is_success()
     report.add(DRAINED, 1.0 if success else 0.0, POINTS[DRAINED],
                "All switches closed, every error counter drained." if success else
                f"At the end: {switch_states(rig)}.")

@@ -15,7 +15,7 @@ import math
 import numpy as np
 from gymnasium.utils import seeding
 
-from rhino_gym.envs.pick import POSITION_TOL, WORKCELL, PickTask, random_targets
+from rhino_gym.envs.pick import POSITION_TOL, WORKCELL, PickJudge, random_targets
 from rhino_gym.grading.project import Outcome
 from rhino_gym.grading.report import Report
 from rhino_gym.kinematics import counts_to_joint, tool_pose
@@ -42,7 +42,7 @@ def job(seed: int) -> tuple[str, dict]:
     """The job text for this seed, and the targets (the grader's context)."""
     robot, workcell = load_robot(), load_workcell(WORKCELL)
     feeder = workcell.feeders[0]
-    rng, _ = seeding.np_random(seed)  # the same draw as PickTask.layout
+    rng, _ = seeding.np_random(seed)  # the same draw as PickJudge.layout
     arrangement, targets = random_targets(rng, robot, feeder.block_size)
     x, y, z = feeder.pick_centre
     lines = [f"feeder {x:.3f} {y:.3f} {z:.3f} {math.degrees(feeder.heading):.3f} "
@@ -99,16 +99,16 @@ def near_part(times: np.ndarray, tips: np.ndarray, grip: np.ndarray, pick: tuple
 
 
 def judge(outcome: Outcome, report: Report) -> None:
-    rig, task = outcome.rig, outcome.task
-    task.observe([])  # one last look at the world as the program left it
-    targets = outcome.context.get("targets") or [list(t) for t in task.targets]
-    filled = task.filled()
+    rig, pick = outcome.rig, outcome.judge
+    pick.observe([])  # one last look at the world as the program left it
+    targets = outcome.context.get("targets") or [list(t) for t in pick.targets]
+    filled = pick.filled()
     placed = sum(filled)
-    why = "; ".join(f"target {k + 1} ({_where(t)}): {'placed' if ok else _missing(task, t)}"
+    why = "; ".join(f"target {k + 1} ({_where(t)}): {'placed' if ok else _missing(pick, t)}"
                     for k, (t, ok) in enumerate(zip(targets, filled)))
     report.add(PLACED, placed / len(targets), POINTS[PLACED],
                f"{placed} of {len(targets)} blocks resting on their targets. {why}.")
-    times = task.fill_times
+    times = pick.fill_times
     done = [t for t in times if t is not None]
     in_order = len(done) >= 2 and all(
         times[k] is not None and (k == 0 or times[k - 1] is not None and times[k - 1] <= times[k])
@@ -123,7 +123,7 @@ def judge(outcome: Outcome, report: Report) -> None:
                    "first; a stack from the bottom): " + ", ".join(
                        f"target {k + 1} " + (f"at t = {t:.1f} s" if t is not None else "never")
                        for k, t in enumerate(times)) + ".")
-    drops, hits = task.events.drops, task.events.collisions
+    drops, hits = pick.events.drops, pick.events.collisions
     report.add(DROPS, 0.0 if drops or not done else 1.0, POINTS[DROPS],
                "Dropped: " + "; ".join(text for _, text in drops[:4])
                + ". Set each block down on its support before opening the gripper." if drops
@@ -152,7 +152,7 @@ def judge(outcome: Outcome, report: Report) -> None:
 
 
 def _speed_tests(outcome: Outcome, report: Report, targets, moved: bool) -> None:
-    rig, task = outcome.rig, outcome.task
+    rig, pick = outcome.rig, outcome.judge
     if not moved or rig.record.dropped:
         why = ("No credit until a block is placed." if not rig.record.dropped else
                "The run was too long for the grader to keep its encoder history.")
@@ -160,7 +160,7 @@ def _speed_tests(outcome: Outcome, report: Report, targets, moved: bool) -> None
             report.add(name, 0.0, POINTS[name], why)
         return
     times, middles, grip, speeds = tip_speeds(rig)
-    near = near_part(times, middles, grip, task.feeder.pick_centre, targets, task.fill_times)
+    near = near_part(times, middles, grip, pick.feeder.pick_centre, targets, pick.fill_times)
     carrying = (grip >= GRIP_CLOSED) & ~near
     near_top = float(speeds[near].max()) if near.any() else 0.0
     between_top = float(speeds[carrying].max()) if carrying.any() else 0.0
@@ -181,13 +181,13 @@ def _where(target) -> str:
     return f"{target[0]:.1f}, {target[1]:.1f}, {target[2]:.1f} cm, yaw {target[3]:.0f} deg"
 
 
-def _missing(task: PickTask, target) -> str:
+def _missing(pick: PickJudge, target) -> str:
     """What the nearest block lacks to count as placed on this target."""
-    nearest = min(task.blocks, key=lambda b: float(np.linalg.norm(task._poses[b][0] - target[:3])))
-    position, orientation, speed = task._poses[nearest]
+    nearest = min(pick.blocks, key=lambda b: float(np.linalg.norm(pick._poses[b][0] - target[:3])))
+    position, orientation, speed = pick._poses[nearest]
     off = float(np.linalg.norm(position - np.array(target[:3])))
     if off > POSITION_TOL:
         return f"the nearest block ({nearest}) is {off:.1f} cm from it"
-    if task.fingers_on(nearest):
+    if pick.fingers_on(nearest):
         return f"{nearest} is on it but still between the fingers"
     return f"{nearest} is on it but tilted or turned too far, or still moving"

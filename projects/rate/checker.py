@@ -72,7 +72,7 @@ def singular_chord(start: np.ndarray, rng: np.random.Generator, robot) -> tuple[
 def job(seed: int) -> tuple[str, dict]:
     """The job text for this seed's task, and the paths (hidden from the program's grade)."""
     robot = load_robot()
-    rng, _ = seeding.np_random(seed)  # the same draw as RateTask.layout
+    rng, _ = seeding.np_random(seed)  # the same draw as RateJudge.layout
     path, q0 = random_path(rng, robot, None, SPEED_CM_S)
     transit, chord = singular_chord(path.point(path.length), np.random.default_rng(seed + 7919), robot)
     lines = [f"speed {SPEED_CM_S:g}", "start " + " ".join(f"{v:.6f}" for v in np.degrees(q0))]

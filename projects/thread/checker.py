@@ -32,7 +32,7 @@ TIME_LIMIT = 90.0  # s of sim time to thread them all
 
 
 def board_for(seed: int) -> Board:
-    """The seed's board: the same draw as ThreadTask.layout (env.reset(seed=...))."""
+    """The seed's board: the same draw as ThreadJudge.layout (env.reset(seed=...))."""
     rng, _ = seeding.np_random(seed)
     return random_board(rng, load_robot(), OPENINGS)
 
@@ -84,7 +84,7 @@ def deviation(tips: np.ndarray, opening: Opening, when: float) -> float | None:
 
 
 def judge(outcome: Outcome, report: Report) -> None:
-    rig, tracker = outcome.rig, outcome.task.tracker
+    rig, tracker = outcome.rig, outcome.judge.tracker
     openings = [parse_opening(text) for text in outcome.context["openings"]]
     n = len(openings)
     tips = np.array(rig.record.tips) if rig.record.tips else np.zeros((0, 4))

@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from rhino_gym.envs.vpick import (
-    CLEAR, DISTURBED, MARK_SIZE, MARKS, PLACE_TOLERANCE, RESTING, UPRIGHT, VPickTask,
+    CLEAR, DISTURBED, MARK_SIZE, MARKS, PLACE_TOLERANCE, RESTING, UPRIGHT, VPickJudge,
     draw_episode, vpick_workcell,
 )
 from rhino_gym.grading.project import Outcome
@@ -36,7 +36,7 @@ ENV_COMMANDS = frozenset({"HELP", "TIME", "WAIT", "STATUS", "PICTURE"})
 def job(seed: int) -> tuple[str, dict]:
     """The job text for this seed, and what it hides from the program (for the judge)."""
     workcell = vpick_workcell()
-    rng, _ = seeding.np_random(seed)  # the same draw as VPickTask.layout on the device
+    rng, _ = seeding.np_random(seed)  # the same draw as VPickJudge.layout on the device
     episode = draw_episode(rng, workcell, load_robot())
     camera = workcell.camera  # the file's camera: the nominal one
     fx, fy = camera.focal_pixels
@@ -58,10 +58,10 @@ def stdin_for(seed: int) -> tuple[bytes, dict]:
     return text.encode("ascii"), context
 
 
-def _placed(task: VPickTask, report: Report, others: dict[str, float]) -> None:
-    name = task.block
-    miss, tilt, bottom = task.placement()
-    target = "({:.1f}, {:.1f})".format(*task.episode.target)
+def _placed(vpick: VPickJudge, report: Report, others: dict[str, float]) -> None:
+    name = vpick.block
+    miss, tilt, bottom = vpick.placement()
+    target = "({:.1f}, {:.1f})".format(*vpick.episode.target)
     if tilt > UPRIGHT:
         report.add(PLACED, 0.0, POINTS[PLACED], f"The {name} ended tipped over ({tilt:.0f} degrees "
                    f"from lying flat as it was laid), {miss:.1f} cm from the target {target}.")
@@ -73,11 +73,11 @@ def _placed(task: VPickTask, report: Report, others: dict[str, float]) -> None:
     fraction = 1.0 if miss <= PLACE_TOLERANCE else 0.5 if miss <= HALF_TOLERANCE else 0.0
     text = (f"The {name} ended {miss:.2f} cm from the target {target} (full credit within "
             f"{PLACE_TOLERANCE:g} cm, half within {HALF_TOLERANCE:g} cm).")
-    if not task.lifted and fraction > 0:  # pushed or slid there: the job is pick and place
+    if not vpick.lifted and fraction > 0:  # pushed or slid there: the job is pick and place
         report.add(PLACED, 0.0, POINTS[PLACED], text + f" But it was never lifted between both "
                    "fingers: pushing it there is not picking and placing it.")
         return
-    moved = float(np.linalg.norm(_state(task, name).position[:2] - task.start[name][:2]))
+    moved = float(np.linalg.norm(_state(vpick, name).position[:2] - vpick.start[name][:2]))
     wrong = max(others.items(), key=lambda item: item[1], default=None)
     if moved < DISTURBED and wrong is not None and wrong[1] >= DISTURBED:
         text += (f" It never left its place, but the {wrong[0]} moved {wrong[1]:.1f} cm: the job "
@@ -91,22 +91,22 @@ def _placed(task: VPickTask, report: Report, others: dict[str, float]) -> None:
     report.add(PLACED, fraction, POINTS[PLACED], text)
 
 
-def _state(task: VPickTask, name: str):
-    return next(b for b in task.rig.world.block_states() if b.name == name)
+def _state(vpick: VPickJudge, name: str):
+    return next(b for b in vpick.rig.world.block_states() if b.name == name)
 
 
 def judge(outcome: Outcome, report: Report) -> None:
-    task: VPickTask = outcome.task
-    name = task.block
-    disturbed = task.disturbed()
-    blocks = {n: d for n, d in task.moved().items() if not n.startswith("mark")}
-    _placed(task, report, blocks)
-    if task.lifted and task.dropped_at is None:
-        report.add(PICKED, 1.0, POINTS[PICKED], f"The {name} was lifted {task.max_lift:.1f} cm in "
+    vpick: VPickJudge = outcome.judge
+    name = vpick.block
+    disturbed = vpick.disturbed()
+    blocks = {n: d for n, d in vpick.moved().items() if not n.startswith("mark")}
+    _placed(vpick, report, blocks)
+    if vpick.lifted and vpick.dropped_at is None:
+        report.add(PICKED, 1.0, POINTS[PICKED], f"The {name} was lifted {vpick.max_lift:.1f} cm in "
                    "the fingers and carried without a drop.")
-    elif task.lifted:
-        when, height = task.dropped_at
-        again = task.placed()
+    elif vpick.lifted:
+        when, height = vpick.dropped_at
+        again = vpick.placed()
         report.add(PICKED, 0.5 if again else 0.0, POINTS[PICKED],
                    f"The {name} fell from the fingers at t = {when:.1f} s, {height:.1f} cm above "
                    "the table" + (" (half credit: it was picked up again and put on the target)."
@@ -122,13 +122,13 @@ def judge(outcome: Outcome, report: Report) -> None:
                            for n, d in sorted(disturbed.items(), key=lambda item: -item[1]))
         report.add(UNDISTURBED, 0.0, POINTS[UNDISTURBED], f"Moved {DISTURBED:g} cm or more: {listed}.")
     else:
-        report.add(UNDISTURBED, 1.0 if task.lifted else 0.0, POINTS[UNDISTURBED],
-                   ("" if task.lifted else later)
+        report.add(UNDISTURBED, 1.0 if vpick.lifted else 0.0, POINTS[UNDISTURBED],
+                   ("" if vpick.lifted else later)
                    + f"Every other block and mark moved less than {DISTURBED:g} cm.")
-    touching = task.touching()
-    state = _state(task, name)
-    height = float(task.tip()[2] - (state.position[2] + state.size[2] / 2))
-    if not task.lifted:
+    touching = vpick.touching()
+    state = _state(vpick, name)
+    height = float(vpick.tip()[2] - (state.position[2] + state.size[2] / 2))
+    if not vpick.lifted:
         report.add(RELEASED, 0.0, POINTS[RELEASED], later.strip())
     elif touching:
         report.add(RELEASED, 0.0, POINTS[RELEASED], "At the end the gripper still touches the "

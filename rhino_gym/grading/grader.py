@@ -107,7 +107,7 @@ def grade_serial(project: Project, submission: Path, seed: int,
         report.output = (f"Your program never sent a command on the port it was given "
                          f"({port}, also in $RHINO_PORT and argv[1]). ")
     try:
-        project.judge(Outcome(device.rig, device.task, run, device.commands,
+        project.judge(Outcome(device.rig, device.judge, run, device.commands,
                               device.first_success, context), report)
         report.output += refused_commands(device)
     finally:

@@ -38,7 +38,7 @@ def grade_in_process(project: str, program: Any, seed: int,
         getattr(program, spec.name)(DeviceLine(device), stdin.decode("utf-8"))
         device.wait(SETTLE)
         report = Report(spec.name.upper())
-        spec.judge(Outcome(device.rig, device.task, RunResult(0, False, False, "", 0, 0.0),
+        spec.judge(Outcome(device.rig, device.judge, RunResult(0, False, False, "", 0, 0.0),
                            device.commands, device.first_success, context), report)
         if keep is not None:
             keep(device, context)

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, Callable
 from rhino_gym.grading.report import Report, RunResult
 
 if TYPE_CHECKING:
-    from rhino_gym.envs.task import Task
+    from rhino_gym.envs.judge import Judge
     from rhino_gym.sim import Rig
 
 
@@ -39,10 +39,10 @@ class Outcome:
     """What a serial project's checker judges: the world the program left and how it got there."""
 
     rig: "Rig"  # the workcell as the program left it, with its record (journal, history)
-    task: "Task"  # the env's task on that Rig (its success test and bookkeeping)
+    judge: "Judge"  # the env's judge on that Rig (its success test and bookkeeping)
     run: RunResult  # how the program ran
     commands: int  # commands that reached the controller (and the simulator)
-    first_success: float | None  # sim time the task first succeeded, if it did
+    first_success: float | None  # sim time the judge first saw success, if it did
     context: dict[str, Any] = field(default_factory=dict)  # what the project's stdin hid
 
 

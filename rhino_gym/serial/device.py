@@ -1,7 +1,7 @@
 """The simulated controller behind a serial line: bytes in, reply bytes out, sim time kept.
 
-One SimDevice drives one Rig and one task (the task's layout at reset and its
-success test); no Gymnasium env is involved. Transports hand it the bytes
+One SimDevice drives one Rig and one judge (the project's layout at reset and
+its success test); no Gymnasium env is involved. Transports hand it the bytes
 they read, per connection; it runs them when asked, in bounded slices, and
 queues the replies.
 
@@ -35,8 +35,8 @@ from typing import Any, Callable
 from gymnasium.utils import seeding
 
 from rhino_gym.controller import LineAssembler, ProtocolError
-from rhino_gym.envs.task import Task
-from rhino_gym.registration import task_class
+from rhino_gym.envs.judge import Judge
+from rhino_gym.registration import judge_class
 from rhino_gym.serial.envcommands import PREFIX, CommandProfile, EnvLogEntry, run_env_command
 from rhino_gym.serial.linetime import char_time
 from rhino_gym.sim import Rig
@@ -78,20 +78,20 @@ class Connection:
 
 
 class SimDevice:
-    """A Rig and a task made to behave like a Mark III on a serial line.
+    """A Rig and a judge made to behave like a Mark III on a serial line.
 
     `profile` limits the environment commands a line answers (a grader's);
     `picture_dir` is the one folder `~PICTURE path` may write into (None: off);
     `after_period`, if set, is called after every servo period (demos draw frames there).
     """
 
-    def __init__(self, rig: Rig, task: Task, seed: int | None = 0, mode: str = "fast",
+    def __init__(self, rig: Rig, judge: Judge, seed: int | None = 0, mode: str = "fast",
                  baud: int = 9600, profile: CommandProfile | None = None,
                  picture_dir: str | Path | None = None) -> None:
         if mode not in ("fast", "realtime"):
             raise ValueError(f"mode must be 'fast' or 'realtime', got {mode!r}")
         rig.recording = True
-        self.rig, self.task = rig, task
+        self.rig, self.judge = rig, judge
         self.mode = mode
         self.baud = baud
         self.char_time = char_time(baud)
@@ -106,7 +106,7 @@ class SimDevice:
         self._waiting: list[Connection] = []  # fast mode: connections in a ~WAIT
         self._connection: Connection | None = None  # whose command is running
         self._wall = time.monotonic()
-        # Called after every servo period, once the task has looked (a demo drawing frames);
+        # Called after every servo period, once the judge has looked (a demo drawing frames);
         # it must not drive the device itself.
         self.after_period: Callable[[], None] | None = None
         self.reset(seed)
@@ -114,12 +114,12 @@ class SimDevice:
     @classmethod
     def for_env(cls, env_id: str = "RhinoGym/Home-v0", seed: int | None = 0, mode: str = "fast",
                 baud: int = 9600, gui: bool = False, profile: CommandProfile | None = None,
-                picture_dir: str | Path | None = None, **task_options: Any) -> "SimDevice":
-        """The workcell and task of a registered env id, on a fresh Rig."""
+                picture_dir: str | Path | None = None, **judge_options: Any) -> "SimDevice":
+        """The workcell and judge of a registered env id, on a fresh Rig."""
         rig = Rig(gui=gui, record=True)
         try:
-            task = task_class(env_id)(rig, **task_options)
-            return cls(rig, task, seed, mode, baud, profile, picture_dir)
+            judge = judge_class(env_id)(rig, **judge_options)
+            return cls(rig, judge, seed, mode, baud, profile, picture_dir)
         except Exception:
             rig.close()
             raise
@@ -184,10 +184,10 @@ class SimDevice:
         self._schedule(connection, reply())
 
     def _watch(self) -> None:
-        """After every servo period: the task sees the events, success is looked for, then
+        """After every servo period: the judge sees the events, success is looked for, then
         `after_period` (if set) is called."""
-        self.task.observe(self.rig.new_events())
-        if self.first_success is None and self.task.is_success():
+        self.judge.observe(self.rig.new_events())
+        if self.first_success is None and self.judge.is_success():
             self.first_success = self.rig.time
         if self.after_period is not None:
             self.after_period()
@@ -203,9 +203,9 @@ class SimDevice:
         """A fresh workcell (the grader's hidden seed, or a client's ~RESET)."""
         self.seed = seed if seed is not None else self.seed
         rng, _ = seeding.np_random(self.seed)  # the same layout as env.reset(seed=...)
-        self.rig.reset(self.task.layout(rng))
-        self.task.on_reset()
-        self.first_success: float | None = None  # sim time the task first succeeded
+        self.rig.reset(self.judge.layout(rng))
+        self.judge.on_reset()
+        self.first_success: float | None = None  # sim time the judge first saw success
         return self.seed
 
     def log_env_command(self, entry: EnvLogEntry) -> None:
