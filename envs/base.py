@@ -33,7 +33,10 @@ every value lies in [-1, 1] (rhino_gym.envs.observation); `obs_mode="goal"`
 `desired_goal` (points over the arm's reach, rhino_gym.envs.goal) with a
 vectorised `compute_reward(achieved_goal, desired_goal, info)` that is the
 step's reward, so SB3's HerReplayBuffer works unchanged; `reward_type` is
-"sparse" there unless given. `obs_mode="pixels"` adds to the state Dict
+"sparse" there unless given. A task has one reward in every mode: with a goal
+it is the view's `compute_reward` of the achieved goal after the step against
+the desired goal of the observation the action was taken from (in cm outside
+goal mode, goal mode's points scaled back), without one the view's `reward`. `obs_mode="pixels"` adds to the state Dict
 "image", the overhead camera's grey picture as uint8 height x width x 1
 (channel last, as SB3's CnnPolicy and MultiInputPolicy take images), drawn by
 the fast renderer (World.overhead_image(renderer="fast")) so that looking
@@ -62,7 +65,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.controller import CHANNELS, split_commands
-from rhino_gym.envs.goal import goal_reached, goal_reward, length_scale
+from rhino_gym.envs.goal import goal_reached, length_scale
 from rhino_gym.envs.observation import StateObservation
 from rhino_gym.envs.judge import Judge
 from rhino_gym.envs.tool_action import TOOL_AXES, ToolAction
@@ -199,8 +202,8 @@ class RhinoEnv(gym.Env):
         self._step_events = []
         self.judge.on_reset()
         observation = self._observation()
-        if self.obs_mode == "goal":
-            self._last_desired = observation["desired_goal"]
+        if self.view.goal_points:
+            self._last_desired = self._desired(observation)
         return observation, self._info()
 
     def step(self, action):
@@ -231,28 +234,40 @@ class RhinoEnv(gym.Env):
         failure = self.judge.failure()
         info = self._info(success=success, failure=failure)
         observation = self._observation()
-        if self.obs_mode == "goal":
-            # Against the goal the action was taken for (what HER relabels: the desired goal
-            # of the observation before the step); Thread's and Rate's goal moves on after.
-            reward = float(self._compute_reward(observation["achieved_goal"],
-                                               self._last_desired, info))
-            self._last_desired = observation["desired_goal"]
-            terminated = bool(success)  # as panda-gym: a failure is in info, the episode goes on
-        else:
-            reward = self.view.reward(success)
-            terminated = bool(success or failure)
+        reward = self._reward(observation, success, info)
+        # In goal mode, as panda-gym: a failure is in info, the episode goes on.
+        terminated = bool(success if self.obs_mode == "goal" else success or failure)
         if self.render_mode == "human":
             self.render()
         return observation, reward, terminated, False, info
+
+    # -- the reward ----------------------------------------------------------------------------
+    def _desired(self, observation) -> np.ndarray:
+        """The desired goal of an observation: goal mode's points, else the view's (cm)."""
+        return observation["desired_goal"] if self.obs_mode == "goal" else self.view.desired_goal()
+
+    def _reward(self, observation, success: bool, info: dict[str, Any]) -> float:
+        """The task's one reward, whatever the mode. With a goal: the achieved goal after the
+        step against the desired goal of the observation the action was taken from (what HER
+        relabels; Thread's and Rate's goal moves on after). Without: the view's reward."""
+        if not self.view.goal_points:
+            return float(self.view.reward(success))
+        if self.obs_mode == "goal":
+            reward = self._compute_reward(observation["achieved_goal"], self._last_desired, info)
+        else:
+            reward = self.view.compute_reward(self.view.achieved_goal(), self._last_desired)
+        self._last_desired = self._desired(observation)
+        return float(reward)
 
     # -- goals (obs_mode="goal") -------------------------------------------------------------
     # Bound as compute_reward, compute_terminated and compute_truncated in goal mode only:
     # SB3 and Gymnasium take any env with a compute_reward for a goal env.
     def _compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
         """The step reward for any achieved and desired goals, batched over leading dimensions
-        (HER relabels with it): the view's `reward_type`, distances in cm."""
-        return goal_reward(achieved_goal, desired_goal, self._goal_scale,
-                           self.judge.goal_threshold, self.view.reward_type)
+        (HER relabels with it): the view's `compute_reward` of the points scaled back to cm."""
+        scale = self._goal_scale
+        return self.view.compute_reward(np.asarray(achieved_goal, np.float64) * scale,
+                                        np.asarray(desired_goal, np.float64) * scale)
 
     def _compute_terminated(self, achieved_goal, desired_goal, info) -> np.ndarray:
         """Whether every goal point is within the judge's threshold (batched). The step's own

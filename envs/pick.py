@@ -40,9 +40,15 @@ threshold of 0.75 cm each (docs/envs.md). `normalize=True` scales the state Dict
 [-1, 1].
 
 ## Rewards
-`reward_type="dense"` (default): +1 when a target is first filled, -1 for each
-drop, +10 on success, -0.001 a step otherwise. `"sparse"`: 0 on success, -1
-otherwise.
+One function of the achieved goal (the first three queued blocks' centres)
+and the desired goal (the three targets' centres, in order), the same in
+every mode and goal mode's `compute_reward`: `reward_type="dense"` (the
+default but in goal mode): minus the summed distance of each block from its
+target in cm / 10, with no bonus on success; `"sparse"` (goal mode's
+default): 0 with every block within 0.75 cm of its target, -1 otherwise. A
+step's reward takes the blocks after the step against the targets of the
+observation the action was taken from. Drops and collisions are in `info`,
+not in the reward.
 
 ## Starting State
 The arm at hard home, gripper open; the feeder full (its queue settles by
@@ -68,6 +74,9 @@ workcell, get the feeder too).
 * v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
   and tool actions bounded by the error counters, before the first published
   release (0.1.0).
+* v0 (unreleased): one reward in every mode, goal mode's: the state-mode dense
+  reward (+1 a target filled, -1 a drop, +10 on success, -0.001 a step) is now
+  minus the blocks' summed distance from their targets / 10, as goal mode's.
 """
 from __future__ import annotations
 
@@ -242,8 +251,6 @@ class PickJudge(Judge):
         self.events = Watch()
         self.fill_times: list[float | None] = [None] * len(self.targets)
         self.filled_by: list[str | None] = [None] * len(self.targets)
-        self._new_fills = 0
-        self._new_drops = 0
         self._bodies = {world.blocks[name]: name for name in self.blocks}
         self._chutes = set(world.feeders.values())
         self._fingers = set(world.finger_links)
@@ -333,7 +340,6 @@ class PickJudge(Judge):
                     self.events.drops.append((watch.release_time, (
                         f"{name} was let go at t = {watch.release_time:.2f} s and fell "
                         f"{fall:.1f} cm before it came to rest")))
-                    self._new_drops += 1
 
     def _collide(self, now: float) -> None:
         """New contacts of the arm with the chute, the table or a block it should not touch."""
@@ -394,7 +400,6 @@ class PickJudge(Judge):
             if name is not None and self.fill_times[k] is None:
                 self.fill_times[k], self.filled_by[k] = now, name
                 self.watch[name].placed_at = self._poses[name][0].copy()
-                self._new_fills += 1
 
     def arm_clear(self) -> bool:
         """Tool tip CLEAR_ABOVE over the highest target's top, gripper open, no block touched."""
@@ -460,14 +465,6 @@ class PickView(AgentView):
 
     def desired_goal(self) -> np.ndarray:
         return np.ravel([t[:3] for t in self.judge.targets]).astype(float)
-
-    def reward(self, success: bool) -> float:
-        judge = self.judge
-        fills, drops = judge._new_fills, judge._new_drops
-        judge._new_fills = judge._new_drops = 0
-        if self.reward_type == "sparse":
-            return 0.0 if success else -1.0
-        return float(fills - drops) + (10.0 if success else -0.001)
 
 
 class PickEnv(RhinoEnv):

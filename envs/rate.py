@@ -28,9 +28,15 @@ threshold of 0.5 cm (docs/envs.md). `normalize=True` scales the state Dict to
 [-1, 1].
 
 ## Rewards
-`reward_type="dense"` (default): minus the distance from the tip to the
-reference point in cm / 10 each step, +10 on success. `"sparse"`: 0 on
-success, -1 otherwise.
+One function of the achieved goal (the tool tip) and the desired goal (the
+reference point), the same in every mode and goal mode's `compute_reward`:
+`reward_type="dense"` (the default but in goal mode): minus the distance in
+cm / 10, with no bonus on success; `"sparse"` (goal mode's default): 0 with
+the tip within 0.5 cm of the reference point, -1 otherwise. A step's reward
+takes the tip after the step against the reference point of the observation
+the action was taken from, which the reference has since left by `speed` x
+`control_period` (0.25 cm at the defaults): a tip that tracks it exactly is
+that far from the goal its action was for.
 
 ## Starting State
 The arm at rest with its tip on the path's start, the tool pointing down.
@@ -49,6 +55,10 @@ either by seed), `reward_type`; and RhinoEnv's arguments.
 * v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
   and tool actions bounded by the error counters, before the first published
   release (0.1.0).
+* v0 (unreleased): one reward in every mode, goal mode's: the state-mode dense
+  reward lost its +10 on success and, like the sparse one, is now the
+  compute_reward of the tip after the step against the reference point before
+  it (it was the reference point after the step).
 """
 from __future__ import annotations
 
@@ -235,12 +245,6 @@ class RateView(AgentView):
 
     def desired_goal(self) -> np.ndarray:
         return np.asarray(self.judge.reference(), dtype=float)
-
-    def reward(self, success: bool) -> float:
-        if self.reward_type == "sparse":
-            return 0.0 if success else -1.0
-        lag = float(np.linalg.norm(self.judge.reference() - self.judge.tip()))
-        return -lag / 10.0 + (10.0 if success else 0.0)
 
 
 class RateEnv(RhinoEnv):

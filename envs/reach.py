@@ -22,8 +22,13 @@ threshold of 0.5 cm (docs/envs.md). `normalize=True` scales the state Dict to
 [-1, 1].
 
 ## Rewards
-`reward_type="dense"` (default): minus the distance in cm / 10 each step, +10
-on success. `reward_type="sparse"`: 0 on success, -1 otherwise.
+One function of the achieved goal (the tool tip) and the desired goal (the
+goal position), the same in every mode and goal mode's `compute_reward`:
+`reward_type="dense"` (the default but in goal mode): minus the distance in
+cm / 10, with no bonus on success; `"sparse"` (goal mode's default): 0 with
+the tip within `distance_threshold` of the goal, -1 otherwise. A step's
+reward takes the tip after the step against the goal of the observation the
+action was taken from.
 
 ## Starting State
 The arm at hard home. The goal's motor angles are uniform within half of each
@@ -45,6 +50,9 @@ panda-gym's argument of that name); and RhinoEnv's `obs_mode`, `action_mode`,
 * v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
   and tool actions bounded by the error counters, before the first published
   release (0.1.0).
+* v0 (unreleased): one reward in every mode, goal mode's: the state-mode dense
+  reward lost its +10 on success and, like the sparse one, is now the
+  compute_reward of the tip after the step against the goal before it.
 """
 from __future__ import annotations
 
@@ -126,11 +134,6 @@ class ReachView(AgentView):
 
     def desired_goal(self) -> np.ndarray:
         return self.judge.goal_w[:3].copy()
-
-    def reward(self, success: bool) -> float:
-        if self.reward_type == "sparse":
-            return 0.0 if success else -1.0
-        return -self.judge.distance() / 10.0 + (10.0 if success else 0.0)
 
 
 class ReachEnv(RhinoEnv):

@@ -47,12 +47,15 @@ threshold of 1 cm (docs/envs.md). `normalize=True` scales the state Dict to
 [-1, 1].
 
 ## Rewards
-`reward_type="dense"` (default): minus (the rod tip's distance from the next
-opening's axis + how far it is short of `DEPTH` cm past its plane + the rod's
-length x the sine of its angle from the axis, all cm) / 10 each step; +2 for
-each opening threaded; -5 on the failure that ends the episode (a touch, an
-opening out of order or one passed against its axis); +10 on success.
-`"sparse"`: 0 on success, -1 otherwise.
+One function of the achieved goal (the rod's tip) and the desired goal
+(`DEPTH` cm past the next opening's plane on its axis), the same in every
+mode and goal mode's `compute_reward`: `reward_type="dense"` (the default
+but in goal mode): minus the distance in cm / 10, with no bonus on success;
+`"sparse"` (goal mode's default): 0 with the tip within 1 cm of that point,
+-1 otherwise. A step's reward takes the tip after the step against the goal
+of the observation the action was taken from (the goal moves on to the next
+opening once one is threaded). A touch or a wrong opening is in `info` and
+ends the episode outside goal mode; it costs nothing in the reward.
 
 ## Starting State
 The arm at hard home (tool pointing straight down), the fingers closed on the
@@ -72,6 +75,10 @@ order, or on going through one against its axis. Truncated after 1200 steps
 * v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
   and tool actions bounded by the error counters, before the first published
   release (0.1.0).
+* v0 (unreleased): one reward in every mode, goal mode's: the state-mode dense
+  reward (the axis distance, depth shortfall and misalignment, +2 a thread, -5
+  on a failure, +10 on success) is now minus the rod tip's distance from the
+  goal point / 10, as goal mode's.
 """
 from __future__ import annotations
 
@@ -551,7 +558,6 @@ class ThreadJudge(Judge):
         self.frames: list[int] = []
         self.rod = -1
         self._parts: dict[int, str] = {}
-        self._rewarded = 0
 
     # -- reset -------------------------------------------------------------------------------
     def layout(self, rng: np.random.Generator) -> Layout:
@@ -568,7 +574,6 @@ class ThreadJudge(Judge):
         self.rod = attach_rod(world)
         self._parts = {index: name for name, index in world.links.items()}
         self.tracker = ThreadTracker(self.board.openings)
-        self._rewarded = 0
         self.observe([])
 
     # -- watching ----------------------------------------------------------------------------
@@ -614,19 +619,17 @@ class ThreadView(AgentView):
     judge: ThreadJudge
 
     # -- what an agent is told ---------------------------------------------------------------
-    def _guidance(self) -> tuple[float, float, float]:
-        """(distance of the rod's tip from the next axis, shortfall to DEPTH past its plane,
-        rod length x sine of the rod's angle from the axis), cm; zeros once all are threaded."""
+    def _guidance(self, tip: np.ndarray) -> tuple[float, float]:
+        """(distance of the rod's tip from the next axis, shortfall to DEPTH past its plane),
+        cm; zeros once all are threaded."""
         judge = self.judge
         if judge.tracker.complete:
-            return 0.0, 0.0, 0.0
+            return 0.0, 0.0
         opening = judge.board.openings[judge.tracker.next]
-        tip, axis = judge.rod_pose()
         offset = tip - opening.c
         along = float(offset @ opening.a)
         lateral = float(np.linalg.norm(offset - along * opening.a))
-        misalign = ROD_LENGTH * float(np.linalg.norm(np.cross(axis, opening.a)))
-        return lateral, max(0.0, DEPTH - along), misalign
+        return lateral, max(0.0, DEPTH - along)
 
     def feature_space(self) -> spaces.Box:
         return spaces.Box(-200.0, 200.0, (6 * self.judge.count + 10,), np.float32)
@@ -634,7 +637,7 @@ class ThreadView(AgentView):
     def features(self) -> np.ndarray:
         judge = self.judge
         tip, axis = judge.rod_pose()
-        lateral, short, _ = self._guidance()
+        lateral, short = self._guidance(tip)
         poses = [value for opening in judge.board.openings for value in (*opening.centre, *opening.axis)]
         return np.array([*poses, *tip, *axis, lateral, short, judge.tracker.next / judge.count,
                          1.0 if judge.tracker.touches else 0.0], dtype=np.float32)
@@ -659,17 +662,6 @@ class ThreadView(AgentView):
         judge = self.judge
         opening = judge.board.openings[min(judge.tracker.next, judge.count - 1)]
         return np.asarray(opening.c + DEPTH * opening.a, dtype=float)
-
-    def reward(self, success: bool) -> float:
-        if self.reward_type == "sparse":
-            return 0.0 if success else -1.0
-        judge, tracker = self.judge, self.judge.tracker
-        threaded, judge._rewarded = tracker.next - judge._rewarded, tracker.next
-        lateral, short, misalign = self._guidance()
-        value = -(lateral + short + misalign) / 10.0 + 2.0 * threaded
-        if tracker.problem is not None:
-            value -= 5.0
-        return value + (10.0 if success else 0.0)
 
 
 class ThreadEnv(RhinoEnv):

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
-from rhino_gym.envs.goal import REWARD_TYPES, length_scale
+from rhino_gym.envs.goal import goal_reward, length_scale
 from rhino_gym.envs.judge import Judge
 
 
@@ -21,8 +21,10 @@ class AgentView:
 
     A view with a goal (for `obs_mode="goal"`) sets `goal_points` (how many 3-D
     points its goal has) and answers `achieved_goal` and `desired_goal`; the
-    judge's `goal_threshold` says when a point is at its place. `options` are the
-    env keywords the view takes (RhinoEnv hands it those and the judge the rest).
+    judge's `goal_threshold` says when a point is at its place. Its one reward,
+    in every mode, is `compute_reward` of those points; a view without a goal
+    pays `reward` instead. `options` are the env keywords the view takes
+    (RhinoEnv hands it those and the judge the rest).
     """
 
     goal_points = 0
@@ -61,7 +63,16 @@ class AgentView:
         """cm: where the goal's points should be (goal_points x 3, flat)."""
         raise NotImplementedError(f"{type(self).__name__} has no goal")
 
+    def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.ndarray:
+        """A view with a goal: the reward for any achieved and desired goals (cm), batched over
+        leading dimensions, with no bonus (rhino_gym.envs.goal.goal_reward): "dense" minus the
+        summed distance over 10 cm, "sparse" 0 with every point within the judge's
+        `goal_threshold`, else -1. Every mode's step reward and goal mode's compute_reward."""
+        return goal_reward(achieved_goal, desired_goal, 1.0, self.judge.goal_threshold,
+                           self.reward_type)
+
     def reward(self, success: bool) -> float:
-        """This step's reward; `success` is this step's is_success(), computed once."""
+        """A view without a goal: this step's reward; `success` is this step's is_success(),
+        computed once."""
         return 0.0
 

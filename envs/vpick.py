@@ -41,10 +41,15 @@ threshold of 1 cm (docs/envs.md). `normalize=True` scales the state Dict to
 [-1, 1].
 
 ## Rewards
-`reward_type="dense"` (default): minus (the distance from the tool tip to the
-named block's centre + the distance from the block's centre to the goal
-point, the target at the block's resting height) in cm / 10 each step, +10
-on success, -10 on a failure. `"sparse"`: 0 on success, -1 otherwise.
+One function of the achieved goal (the named block's centre) and the desired
+goal (the goal point: the target at the block's resting height), the same in
+every mode and goal mode's `compute_reward`: `reward_type="dense"` (the
+default but in goal mode): minus the distance in cm / 10, with no bonus on
+success; `"sparse"` (goal mode's default): 0 with the block's centre within
+1 cm of the goal point, -1 otherwise. A step's reward takes the block after
+the step against the goal point of the observation the action was taken from.
+A failure (another block or a mark moved) is in `info` and ends the episode
+outside goal mode; it costs nothing in the reward.
 
 ## Starting State
 The arm at hard home (where its picture hides none of the blocks), the
@@ -76,6 +81,9 @@ cube and small; the marks are added to it).
 * v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
   and tool actions bounded by the error counters, before the first published
   release (0.1.0).
+* v0 (unreleased): one reward in every mode, goal mode's: the state-mode dense
+  reward (tip to block + block to goal, +10 on success, -10 on a failure) is
+  now minus the block's distance from the goal point / 10, as goal mode's.
 """
 from __future__ import annotations
 
@@ -443,15 +451,6 @@ class VPickView(AgentView):
 
     def desired_goal(self) -> np.ndarray:
         return self.judge.goal.astype(float)
-
-    def reward(self, success: bool) -> float:
-        if self.reward_type == "sparse":
-            return 0.0 if success else -1.0
-        judge = self.judge
-        centre = judge.named_state().position
-        distance = float(np.linalg.norm(judge.tip() - centre) + np.linalg.norm(centre - judge.goal))
-        bonus = 10.0 if success else (-10.0 if judge.failure() else 0.0)
-        return -distance / 10.0 + bonus
 
 
 class VPickEnv(RhinoEnv):

@@ -11,7 +11,7 @@ import pybullet as p
 import pytest
 
 from rhino_gym.datafile import DataFileError
-from rhino_gym.envs.pick import PickJudge, yaw_error
+from rhino_gym.envs.pick import POSITION_TOL, PickJudge, yaw_error
 from rhino_gym.grading.inprocess import grade_in_process
 from conftest import grade_seeds, module_of
 from rhino_gym.projects.pick import checker
@@ -257,20 +257,26 @@ def test_the_reference_through_the_env_succeeds_with_the_documented_rewards(make
     _, info = env.reset(seed=1)
     text, context = checker.job(1)
     assert info["arrangement"] == context["arrangement"] == "row"
-    rewards = []
+    judge = env.unwrapped.judge
+    targets = np.array(info["targets"])[:, :3]
+    rewards, misses = [], []  # each step's reward, and the queue's distances from the targets
     step = env.step
 
     def recording_step(action):
         out = step(action)
-        if not (rewards and rewards[-1] == 10.0):  # up to the step that ended the episode
+        if not (rewards and line.done):  # up to the step that ended the episode
             rewards.append(out[1])
+            misses.append(np.linalg.norm([judge.centre(b) for b in judge.blocks[:3]] - targets,
+                                         axis=1))
         return out
 
     env.step = recording_step
     line = EnvLine(env)
     reference.pick(line, text)
     assert line.done and line.info["is_success"], line.info["filled"]
-    assert rewards[-1] == pytest.approx(10.0) and sum(r > 0.5 for r in rewards) == 4  # 3 fills
+    # dense: minus the first three queued blocks' summed distance from their targets / 10
+    np.testing.assert_allclose(rewards, -np.sum(misses, axis=1) / 10.0, atol=1e-5)
+    assert rewards[0] < -3.0 and (misses[-1] <= POSITION_TOL).all()  # from the feeder to 0.75 cm
     assert line.info["drops"] == [] and line.info["collisions"] == []
 
 

@@ -161,14 +161,19 @@ def test_the_reference_through_the_env_succeeds_and_a_joint_move_fails_on_the_to
     line = EnvSteps(env)
     reference.thread(line, text)
     assert line.done and line.info["is_success"] and line.info["threaded"] == 3
-    assert line.info["touches"] == [] and line.rewards[-1] > 9  # +10 on success
+    # dense: minus the rod tip's distance from DEPTH past the last plane / 10, no bonus
+    judge, view = env.unwrapped.judge, env.unwrapped.view
+    miss = np.linalg.norm(judge.rod_pose()[0] - view.desired_goal())
+    assert line.info["touches"] == [] and line.rewards[-1] == pytest.approx(-miss / 10.0, abs=1e-6)
+    assert miss <= judge.goal_threshold and min(line.rewards) < -1.0  # from 10 cm off, and more
 
     env.reset(seed=5)
     wrong = EnvSteps(env)
     with_tail(tmp_path, "thread_joint_moves.tail.py").thread(wrong, text)
     assert wrong.done and not wrong.info["is_success"]
     assert "touched opening" in wrong.info["failure"] and wrong.info["touches"]
-    assert wrong.rewards[-1] < -4  # the touch costs 5
+    miss = np.linalg.norm(judge.rod_pose()[0] - view.desired_goal())
+    assert wrong.rewards[-1] == pytest.approx(-miss / 10.0, abs=1e-6)  # the touch costs nothing
 
 
 def test_thread_arguments_are_checked(make_env):

@@ -161,16 +161,18 @@ def test_vpick_success_failure_and_reward(make_env):
 
     put(0.5)
     _, reward, terminated, _, info = env.step("")
-    assert info["is_success"] and terminated and reward > 5  # +10, minus the distances / 10
+    # dense: minus the block centre's distance from the goal point / 10, no bonus
+    assert info["is_success"] and terminated and reward == pytest.approx(-0.05, abs=2e-3)
     env.reset(seed=5)
     put(1.5)
     _, reward, terminated, _, info = env.step("")
-    assert not info["is_success"] and not terminated and reward < 0
+    assert not info["is_success"] and not terminated and reward == pytest.approx(-0.15, abs=2e-3)
     assert 1.4 < info["placement_error"] < 1.6
     other = next(b for b in task.episode.blocks if b.name not in (task.block, "mark1"))
     world.place_blocks((dataclasses.replace(other, position=(other.position[0] + 2, other.position[1])),))
     _, reward, terminated, _, info = env.step("")
-    assert terminated and f"the {other.name} was moved" in info["failure"] and reward < -9
+    assert terminated and f"the {other.name} was moved" in info["failure"]
+    assert reward == pytest.approx(-0.15, abs=2e-3)  # the failure costs nothing
     sparse = make_env("RhinoGym/VPick-v0", obs_mode="state", reward_type="sparse")
     sparse.reset(seed=5)
     assert sparse.step("")[1] == -1.0
