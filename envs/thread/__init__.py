@@ -47,12 +47,15 @@ threshold of 1 cm (docs/envs.md). `normalize=True` scales the state Dict to
 [-1, 1].
 
 ## Rewards
-`reward_type="dense"` (default): minus (the rod tip's distance from the next
-opening's axis + how far it is short of `DEPTH` cm past its plane + the rod's
-length x the sine of its angle from the axis, all cm) / 10 each step; +2 for
-each opening threaded; -5 on the failure that ends the episode (a touch, an
-opening out of order or one passed against its axis); +10 on success.
-`"sparse"`: 0 on success, -1 otherwise.
+One function of the achieved goal (the rod's tip) and the desired goal
+(`DEPTH` cm past the next opening's plane on its axis), the same in every
+mode and goal mode's `compute_reward`: `reward_type="dense"` (the default
+but in goal mode): minus the distance in cm / 10, with no bonus on success;
+`"sparse"` (goal mode's default): 0 with the tip within 1 cm of that point,
+-1 otherwise. A step's reward takes the tip after the step against the goal
+of the observation the action was taken from (the goal moves on to the next
+opening once one is threaded). A touch or a wrong opening is in `info` and
+ends the episode outside goal mode; it costs nothing in the reward.
 
 ## Starting State
 The arm at hard home (tool pointing straight down), the fingers closed on the
@@ -72,6 +75,10 @@ order, or on going through one against its axis. Truncated after 1200 steps
 * v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
   and tool actions bounded by the error counters, before the first published
   release (0.1.0).
+* v0 (unreleased): one reward in every mode, goal mode's: the state-mode dense
+  reward (the axis distance, depth shortfall and misalignment, +2 a thread, -5
+  on a failure, +10 on success) is now minus the rod tip's distance from the
+  goal point / 10, as goal mode's.
 """
 from __future__ import annotations
 
@@ -79,6 +86,7 @@ from rhino_gym.envs.base import RhinoEnv
 from rhino_gym.envs.thread.geometry import (AXIS_TOLERANCE, BAR, DEPTH, FRAME_DEPTH, HOLE, PASS_DEPTH,
                                             ROD_GRIP, ROD_LENGTH, ROD_RADIUS, STANDOFF, Opening,
                                             approach_for, pitch_of)
+from rhino_gym.envs.thread.judge import ThreadJudge
 from rhino_gym.envs.thread.route import (BAR_RADIUS, CLEARANCE, ELEVATION, FLOOR, LOW_PARTS,
                                          MAX_ATTEMPTS, MAX_JOINT_STEP, MIDDLE, PART_NAMES,
                                          PART_RADII, RING_HEIGHT, RING_RADIUS, SAMPLE, SPACING, Board,
@@ -86,20 +94,22 @@ from rhino_gym.envs.thread.route import (BAR_RADIUS, CLEARANCE, ELEVATION, FLOOR
                                          random_board, route_ok, segment_distance)
 from rhino_gym.envs.thread.scene import (FRAME_COLOURS, ROD_COLOUR, ROD_HOLD, ROD_MASS, TOUCH,
                                          attach_rod, build_frame, frame_contacts, rod_tip)
-from rhino_gym.envs.thread.task import ThreadTask
 from rhino_gym.envs.thread.tracker import Crossing, ThreadTracker, Touch
+from rhino_gym.envs.thread.view import ThreadView
 from rhino_gym.sim.world import CM  # cm to PyBullet's metres
 
 
 class ThreadEnv(RhinoEnv):
-    task_class = ThreadTask
+    judge_class = ThreadJudge
+    view_class = ThreadView
 
 
-__all__ = ["ThreadEnv", "ThreadTask", "ThreadTracker", "Touch", "Crossing", "Opening", "Board", "Leg",
-           "approach_for", "pitch_of", "part_capsules", "segment_distance", "leg_configurations",
-           "clearances", "route_ok", "random_board", "build_frame", "attach_rod", "rod_tip",
-           "frame_contacts", "CM", "ROD_LENGTH", "ROD_GRIP", "ROD_RADIUS", "ROD_MASS", "ROD_HOLD",
-           "HOLE", "BAR", "FRAME_DEPTH", "STANDOFF", "DEPTH", "PASS_DEPTH", "AXIS_TOLERANCE",
-           "CLEARANCE", "FLOOR", "TOUCH", "RING_RADIUS", "RING_HEIGHT", "ELEVATION", "SPACING",
-           "MIDDLE", "SAMPLE", "MAX_JOINT_STEP", "FRAME_COLOURS", "ROD_COLOUR", "MAX_ATTEMPTS",
-           "BAR_RADIUS", "PART_RADII", "PART_NAMES", "LOW_PARTS"]
+__all__ = ["ThreadEnv", "ThreadJudge", "ThreadView", "ThreadTracker", "Touch", "Crossing",
+           "Opening", "Board", "Leg", "approach_for", "pitch_of", "part_capsules",
+           "segment_distance", "leg_configurations", "clearances", "route_ok", "random_board",
+           "build_frame", "attach_rod", "rod_tip", "frame_contacts", "CM", "ROD_LENGTH",
+           "ROD_GRIP", "ROD_RADIUS", "ROD_MASS", "ROD_HOLD", "HOLE", "BAR", "FRAME_DEPTH",
+           "STANDOFF", "DEPTH", "PASS_DEPTH", "AXIS_TOLERANCE", "CLEARANCE", "FLOOR", "TOUCH",
+           "RING_RADIUS", "RING_HEIGHT", "ELEVATION", "SPACING", "MIDDLE", "SAMPLE",
+           "MAX_JOINT_STEP", "FRAME_COLOURS", "ROD_COLOUR", "MAX_ATTEMPTS", "BAR_RADIUS",
+           "PART_RADII", "PART_NAMES", "LOW_PARTS"]

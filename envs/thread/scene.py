@@ -39,7 +39,8 @@ def rod_tip(world: World, rod: int, rod_length: float = ROD_LENGTH) -> tuple[np.
     return pose[:3, 3] + (rod_length + ROD_GRIP) / 2 * axis, axis
 
 
-def frame_contacts(world: World, frames: list[int], rod: int, parts: dict[int, str]) -> set[tuple[int, str]]:
+def frame_contacts(world: World, frames: list[int], rod: int,
+                   parts: dict[int, str]) -> set[tuple[int, str]]:
     """(opening, part) of every touch now between the frames and the rod or arm: the rod, or
     the arm link's name from `parts` (link index -> name; the base when not in it)."""
     found = set()

@@ -41,10 +41,15 @@ threshold of 1 cm (docs/envs.md). `normalize=True` scales the state Dict to
 [-1, 1].
 
 ## Rewards
-`reward_type="dense"` (default): minus (the distance from the tool tip to the
-named block's centre + the distance from the block's centre to the goal
-point, the target at the block's resting height) in cm / 10 each step, +10
-on success, -10 on a failure. `"sparse"`: 0 on success, -1 otherwise.
+One function of the achieved goal (the named block's centre) and the desired
+goal (the goal point: the target at the block's resting height), the same in
+every mode and goal mode's `compute_reward`: `reward_type="dense"` (the
+default but in goal mode): minus the distance in cm / 10, with no bonus on
+success; `"sparse"` (goal mode's default): 0 with the block's centre within
+1 cm of the goal point, -1 otherwise. A step's reward takes the block after
+the step against the goal point of the observation the action was taken from.
+A failure (another block or a mark moved) is in `info` and ends the episode
+outside goal mode; it costs nothing in the reward.
 
 ## Starting State
 The arm at hard home (where its picture hides none of the blocks), the
@@ -76,6 +81,9 @@ cube and small; the marks are added to it).
 * v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
   and tool actions bounded by the error counters, before the first published
   release (0.1.0).
+* v0 (unreleased): one reward in every mode, goal mode's: the state-mode dense
+  reward (tip to block + block to goal, +10 on success, -10 on a failure) is
+  now minus the block's distance from the goal point / 10, as goal mode's.
 """
 from __future__ import annotations
 
@@ -85,8 +93,9 @@ from rhino_gym.envs.base import RhinoEnv
 from rhino_gym.envs.vpick.episode import (ANGLE, ARM_STRIP, CLEARANCE, RADIUS, REACH_HEIGHTS,
                                           TARGET_MOVE, Episode, draw_episode)
 from rhino_gym.envs.vpick.jitter import LIFT, MISS, SHIFT, TILT, TURN, nominal_miss
-from rhino_gym.envs.vpick.task import (CLEAR, DISTURBED, DROP_PERIODS, LIFTED, PLACE_TOLERANCE,
-                                       RESTING, UPRIGHT, VPickTask, tilt_degrees)
+from rhino_gym.envs.vpick.judge import (CLEAR, DISTURBED, DROP_PERIODS, LIFTED, PLACE_TOLERANCE,
+                                        RESTING, UPRIGHT, VPickJudge, tilt_degrees)
+from rhino_gym.envs.vpick.view import VPickView
 from rhino_gym.envs.vpick.workcell import (DESCRIPTIONS, MARK_COLOUR, MARK_MASS, MARK_SIZE, MARKS,
                                            PICKABLE, is_mark, vpick_workcell)
 from rhino_gym.robots import RobotSpec
@@ -96,18 +105,19 @@ from rhino_gym.workcells import WorkcellSpec
 class VPickEnv(RhinoEnv):
     """RhinoEnv on the vision workcell; the picture is in the observation by default."""
 
-    task_class = VPickTask
+    judge_class = VPickJudge
+    view_class = VPickView
 
     def __init__(self, obs_mode: str = "pixels", action_mode: str = "text",
                  render_mode: str | None = None, control_period: float = 0.05,
                  robot: str | RobotSpec = "rhino_xr3", workcell: str | WorkcellSpec = "vision",
-                 **task_options: Any) -> None:
+                 **options: Any) -> None:
         super().__init__(obs_mode, action_mode, render_mode, control_period, robot, workcell,
-                         **task_options)
+                         **options)
 
 
-__all__ = ["VPickEnv", "VPickTask", "Episode", "draw_episode", "nominal_miss", "tilt_degrees",
-           "vpick_workcell", "is_mark", "PICKABLE", "DESCRIPTIONS", "MARK_SIZE", "MARKS",
-           "MARK_COLOUR", "MARK_MASS", "RADIUS", "ANGLE", "CLEARANCE", "ARM_STRIP", "TARGET_MOVE",
-           "REACH_HEIGHTS", "SHIFT", "LIFT", "TILT", "TURN", "MISS", "PLACE_TOLERANCE", "UPRIGHT",
-           "RESTING", "DISTURBED", "CLEAR", "LIFTED", "DROP_PERIODS"]
+__all__ = ["VPickEnv", "VPickJudge", "VPickView", "Episode", "draw_episode", "nominal_miss",
+           "tilt_degrees", "vpick_workcell", "is_mark", "PICKABLE", "DESCRIPTIONS", "MARK_SIZE",
+           "MARKS", "MARK_COLOUR", "MARK_MASS", "RADIUS", "ANGLE", "CLEARANCE", "ARM_STRIP",
+           "TARGET_MOVE", "REACH_HEIGHTS", "SHIFT", "LIFT", "TILT", "TURN", "MISS",
+           "PLACE_TOLERANCE", "UPRIGHT", "RESTING", "DISTURBED", "CLEAR", "LIFTED", "DROP_PERIODS"]

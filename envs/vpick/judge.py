@@ -1,14 +1,13 @@
-"""VPickTask: the seed's episode laid out, the pick watched, and what is judged and shown."""
+"""VPickJudge: the seed's episode laid out (blocks, target, knocked camera), the pick watched,
+and whether the named block was put on the target with the others left alone (no gymnasium)."""
 from __future__ import annotations
 
 import math
 from typing import Any
 
 import numpy as np
-from gymnasium import spaces
 
-from rhino_gym.envs.goal import length_scale
-from rhino_gym.envs.task import Task
+from rhino_gym.envs.judge import Judge
 from rhino_gym.envs.vpick.episode import draw_episode
 from rhino_gym.envs.vpick.workcell import DESCRIPTIONS, PICKABLE, vpick_workcell
 from rhino_gym.sim import Layout, Rig
@@ -34,16 +33,12 @@ def tilt_degrees(quaternion: np.ndarray, size: tuple[float, float, float]) -> fl
     return min(angles)
 
 
-class VPickTask(Task):
+class VPickJudge(Judge):
     """Pick the named block and put it on the target, the others left alone."""
 
-    goal_points = 1  # the named block's centre, wanted over the target at its resting height
     goal_threshold = PLACE_TOLERANCE
 
-    def __init__(self, rig: Rig, reward_type: str = "dense", block: str | None = None,
-                 camera_jitter: bool = True, block_positions: bool = False) -> None:
-        if reward_type not in ("dense", "sparse"):
-            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
+    def __init__(self, rig: Rig, block: str | None = None, camera_jitter: bool = True) -> None:
         if block is not None and block not in PICKABLE:
             raise ValueError(f"block must be one of {', '.join(PICKABLE)} or None, got {block!r}")
         super().__init__(rig)
@@ -52,8 +47,7 @@ class VPickTask(Task):
         if spec is not rig.workcell:
             rig.use_workcell(spec)
         self.workcell = spec
-        self.reward_type, self.block_choice = reward_type, block
-        self.camera_jitter, self.block_positions = bool(camera_jitter), bool(block_positions)
+        self.block_choice, self.camera_jitter = block, bool(camera_jitter)
         self.episode = draw_episode(np.random.default_rng(0), spec, rig.robot, block, False)
         self.on_reset()
 
@@ -83,7 +77,8 @@ class VPickTask(Task):
         """Where the named block's centre should end: over the target at its resting height."""
         return np.array((*self.episode.target, self.episode.size(self.block)[2] / 2))
 
-    def _named(self):
+    def named_state(self):
+        """The named block's BlockState now."""
         return next(b for b in self.rig.world.block_states() if b.name == self.block)
 
     def tip(self) -> np.ndarray:
@@ -91,7 +86,7 @@ class VPickTask(Task):
 
     # -- watching ------------------------------------------------------------------------------
     def observe(self, events) -> None:
-        state = self._named()
+        state = self.named_state()
         bottom = float(state.position[2] - state.size[2] / 2)
         left, right = self.rig.world.fingers_touching(self.block)
         if left and right:
@@ -112,7 +107,7 @@ class VPickTask(Task):
     def placement(self) -> tuple[float, float, float]:
         """The named block now: (x, y) distance from the target, tilt (degrees), bottom above
         the table (cm)."""
-        state = self._named()
+        state = self.named_state()
         miss = float(np.hypot(*(state.position[:2] - self.goal[:2])))
         tilt = tilt_degrees(state.orientation, state.size)
         return miss, tilt, float(state.position[2] - state.size[2] / 2)
@@ -136,27 +131,9 @@ class VPickTask(Task):
 
     def clear(self) -> bool:
         """Gripper off every block and the tool tip CLEAR cm over the named block's top."""
-        state = self._named()
+        state = self.named_state()
         top = float(state.position[2] + state.size[2] / 2)
         return not self.touching() and self.tip()[2] >= top + CLEAR
-
-    def feature_scale(self) -> np.ndarray:
-        """The one-hot as it is; lengths over the arm's reach."""
-        reach = length_scale(self.rig.robot)
-        return np.array([1.0] * len(PICKABLE) + [reach] * (self.feature_space().shape[0] - len(PICKABLE)))
-
-    def goal_free_features(self) -> list[int]:
-        """The named block and the tool tip (and the block's offset from the tip with
-        block_positions); not the target."""
-        return [0, 1, 2, 5, 6, 7] + ([8, 9, 10] if self.block_positions else [])
-
-    def achieved_goal(self) -> np.ndarray:
-        """The named block's true centre (as panda-gym's pick-and-place gives the object's):
-        goal mode is pick-and-place with the truth; the vision task is obs_mode="pixels"."""
-        return np.asarray(self._named().position, dtype=float)
-
-    def desired_goal(self) -> np.ndarray:
-        return self.goal.astype(float)
 
     def is_success(self) -> bool:
         return self.placed() and not self.disturbed() and self.clear()
@@ -170,28 +147,6 @@ class VPickTask(Task):
             name, distance = max(disturbed.items(), key=lambda item: item[1])
             return f"the {name} was moved {distance:.1f} cm from where it lay"
         return None
-
-    # -- what an agent sees --------------------------------------------------------------------
-    def feature_space(self) -> spaces.Box:
-        return spaces.Box(-200.0, 200.0, (14 if self.block_positions else 8,), np.float32)
-
-    def features(self) -> np.ndarray:
-        named = np.zeros(len(PICKABLE))
-        named[PICKABLE.index(self.block)] = 1.0
-        tip = self.tip()
-        parts = [named, self.episode.target, tip]
-        if self.block_positions:
-            centre = self._named().position
-            parts += [centre - tip, self.goal - centre]
-        return np.clip(np.concatenate(parts), -200.0, 200.0).astype(np.float32)
-
-    def reward(self, success: bool) -> float:
-        if self.reward_type == "sparse":
-            return 0.0 if success else -1.0
-        centre = self._named().position
-        distance = float(np.linalg.norm(self.tip() - centre) + np.linalg.norm(centre - self.goal))
-        bonus = 10.0 if success else (-10.0 if self.failure() else 0.0)
-        return -distance / 10.0 + bonus
 
     def info(self) -> dict[str, Any]:
         x, y = self.episode.target
