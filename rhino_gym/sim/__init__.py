@@ -1,5 +1,7 @@
 """The PyBullet side: the workcell world, the servo loop, the Rig that joins them to a controller,
-and a torque-driven arm for the robots without a Mark III."""
+a torque-driven arm for the robots without a Mark III, and `bodies`: the bodies a task adds and
+what it reads of any body (no task calls PyBullet itself)."""
+from rhino_gym.sim import bodies
 from rhino_gym.sim.rig import JournalEntry, Layout, Record, Rig, servo_substeps
 from rhino_gym.sim.servo import ServoLoop
 from rhino_gym.sim.torque_arm import TorqueArm
@@ -7,4 +9,4 @@ from rhino_gym.sim.world import TIME_STEP, BlockState, World, urdf_path
 
 __all__ = ["Rig", "Layout", "Record", "JournalEntry", "servo_substeps", "World", "ServoLoop",
            "TorqueArm",
-           "BlockState", "TIME_STEP", "urdf_path"]
+           "BlockState", "TIME_STEP", "urdf_path", "bodies"]
