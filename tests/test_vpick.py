@@ -14,7 +14,8 @@ from gymnasium.utils import seeding
 from gymnasium.utils.env_checker import check_env
 
 from rhino_gym.envs.vpick import (
-    MARKS, MISS, PICKABLE, VPickJudge, draw_episode, nominal_miss, vpick_workcell,
+    DROP_PERIODS, LIFTED, MARKS, MISS, PICKABLE, InAirDropWatch, VPickJudge, draw_episode,
+    nominal_miss, vpick_workcell,
 )
 from rhino_gym.grading.grader import grade
 from rhino_gym.grading.inprocess import grade_in_process
@@ -176,6 +177,31 @@ def test_vpick_success_failure_and_reward(make_env):
     sparse = make_env("RhinoGym/VPick-v0", obs_mode="state", reward_type="sparse")
     sparse.reset(seed=5)
     assert sparse.step("")[1] == -1.0
+
+
+def test_the_drop_watch_counts_a_block_left_in_the_air_not_one_set_down_or_regripped():
+    up = LIFTED + 4.0
+    watch = InAirDropWatch()
+    watch.look(0.0, 0.0, True, True)  # gripped on the table: held, not lifted
+    assert watch.held and not watch.lifted
+    watch.look(0.1, up, True, True)
+    assert watch.lifted and watch.max_lift == up
+    for k in range(DROP_PERIODS - 1):  # let go in the air, then gripped again: no drop
+        watch.look(0.2 + 0.1 * k, up - 0.5, False, False)
+    watch.look(0.5, up, True, True)
+    assert watch.dropped_at is None
+    for k in range(DROP_PERIODS):
+        watch.look(1.0 + 0.1 * k, up - 0.5 * k, False, False)
+    assert watch.dropped_at == (1.0 + 0.1 * (DROP_PERIODS - 1), up - 0.5 * (DROP_PERIODS - 1))
+    watch.look(2.0, LIFTED + 2.0, False, False)
+    assert watch.dropped_at[0] < 2.0  # the first drop is kept
+
+    placed = InAirDropWatch()
+    placed.look(0.0, up, True, True)
+    placed.look(0.1, 0.0, True, True)  # set down on the table
+    for k in range(3 * DROP_PERIODS):
+        placed.look(0.2 + 0.1 * k, 0.0, False, False)  # released there
+    assert placed.lifted and placed.dropped_at is None and not placed.held
 
 
 def test_vpick_camera_jitter_can_be_off_and_the_block_chosen(make_env):

@@ -93,9 +93,10 @@ from rhino_gym.envs.base import RhinoEnv
 from rhino_gym.envs.vpick.episode import (ANGLE, ARM_STRIP, CLEARANCE, RADIUS, REACH_HEIGHTS,
                                           TARGET_MOVE, Episode, draw_episode)
 from rhino_gym.envs.vpick.jitter import LIFT, MISS, SHIFT, TILT, TURN, nominal_miss
-from rhino_gym.envs.vpick.judge import (CLEAR, DISTURBED, DROP_PERIODS, LIFTED, PLACE_TOLERANCE,
-                                        RESTING, UPRIGHT, VPickJudge, tilt_degrees)
+from rhino_gym.envs.vpick.judge import (CLEAR, DISTURBED, PLACE_TOLERANCE, RESTING, UPRIGHT,
+                                        VPickJudge, tilt_degrees)
 from rhino_gym.envs.vpick.view import VPickView
+from rhino_gym.envs.vpick.watch import DROP_PERIODS, LIFTED, InAirDropWatch
 from rhino_gym.envs.vpick.workcell import (DESCRIPTIONS, MARK_COLOUR, MARK_MASS, MARK_SIZE, MARKS,
                                            PICKABLE, is_mark, vpick_workcell)
 from rhino_gym.robots import RobotSpec
@@ -116,7 +117,7 @@ class VPickEnv(RhinoEnv):
                          **options)
 
 
-__all__ = ["VPickEnv", "VPickJudge", "VPickView", "Episode", "draw_episode", "nominal_miss",
+__all__ = ["VPickEnv", "VPickJudge", "VPickView", "InAirDropWatch", "Episode", "draw_episode", "nominal_miss",
            "tilt_degrees", "vpick_workcell", "is_mark", "PICKABLE", "DESCRIPTIONS", "MARK_SIZE",
            "MARKS", "MARK_COLOUR", "MARK_MASS", "RADIUS", "ANGLE", "CLEARANCE", "ARM_STRIP",
            "TARGET_MOVE", "REACH_HEIGHTS", "SHIFT", "LIFT", "TILT", "TURN", "MISS",

@@ -46,8 +46,10 @@ def _in_arm_strip(x: float, y: float, radius: float) -> bool:
     return math.hypot(dx, dy) < radius
 
 
-def _reachable_down(points: list[tuple[float, float]], robot: RobotSpec) -> bool:
-    """Whether the tool can point straight down over every point, low and high."""
+def reachable_down_low_and_high(points: list[tuple[float, float]], robot: RobotSpec) -> bool:
+    """Whether the tool can point straight down over every (x, y) point at each of
+    REACH_HEIGHTS, roll at home, elbow up: the inverse kinematics' own reach, no motor margin
+    (Pick's targets keep one: rhino_gym.envs.pick's reachable_with_motor_margin)."""
     roll = math.exp(robot.q_home[4] / math.pi)
     w = np.array([[x, y, z, 0.0, 0.0, -roll] for x, y in points for z in REACH_HEIGHTS])
     return bool(reachable(w, robot).all())
@@ -95,7 +97,7 @@ def draw_episode(rng: np.random.Generator, workcell: WorkcellSpec, robot: RobotS
                 break
         else:
             continue
-        if _reachable_down([b.position for b in placed] + [(tx, ty)], robot):
+        if reachable_down_low_and_high([b.position for b in placed] + [(tx, ty)], robot):
             break
     camera = workcell.camera
     if camera_jitter:

@@ -9,6 +9,7 @@ import numpy as np
 
 from rhino_gym.envs.judge import Judge
 from rhino_gym.envs.vpick.episode import draw_episode
+from rhino_gym.envs.vpick.watch import InAirDropWatch
 from rhino_gym.envs.vpick.workcell import DESCRIPTIONS, PICKABLE, vpick_workcell
 from rhino_gym.sim import Layout, Rig
 
@@ -17,8 +18,6 @@ UPRIGHT = 10.0  # degrees of tilt
 RESTING = 0.3  # cm: the block's bottom this near the table
 DISTURBED = 1.0  # cm another block or a mark may move
 CLEAR = 2.0  # cm of the tool tip above the named block's top
-LIFTED = 1.0  # cm of the block's bottom above the table, held: it was picked up
-DROP_PERIODS = 2  # observations running with the block free and in the air: a drop
 
 
 def tilt_degrees(quaternion: np.ndarray, size: tuple[float, float, float]) -> float:
@@ -62,15 +61,26 @@ class VPickJudge(Judge):
         """The blocks' start (for "undisturbed") and the pick's bookkeeping a checker reads:
         whether the named block was lifted in the fingers, and whether it was dropped."""
         self.start = {b.name: np.array((*b.position, b.size[2] / 2)) for b in self.episode.blocks}
-        self.lifted = False
-        self.max_lift = 0.0  # cm of the block's bottom above the table while held
-        self.dropped_at: tuple[float, float] | None = None  # (sim s, cm up) of the first drop
-        self._held = False
-        self._free_in_air = 0
+        self.pick = InAirDropWatch()
 
     @property
     def block(self) -> str:
         return self.episode.block
+
+    @property
+    def lifted(self) -> bool:
+        """Whether the named block was lifted in the fingers (watch.LIFTED cm up)."""
+        return self.pick.lifted
+
+    @property
+    def max_lift(self) -> float:
+        """cm of the named block's bottom above the table at its highest while held."""
+        return self.pick.max_lift
+
+    @property
+    def dropped_at(self) -> tuple[float, float] | None:
+        """(sim s, cm up) of the named block's first drop, or None."""
+        return self.pick.dropped_at
 
     @property
     def goal(self) -> np.ndarray:
@@ -88,20 +98,7 @@ class VPickJudge(Judge):
     def observe(self, events) -> None:
         state = self.named_state()
         bottom = float(state.position[2] - state.size[2] / 2)
-        left, right = self.rig.world.fingers_touching(self.block)
-        if left and right:
-            self._held, self._free_in_air = True, 0
-            if bottom > LIFTED:
-                self.lifted = True
-                self.max_lift = max(self.max_lift, bottom)
-        elif self._held and not (left or right) and bottom > LIFTED:
-            self._free_in_air += 1
-            if self._free_in_air >= DROP_PERIODS and self.dropped_at is None:
-                self.dropped_at = (self.rig.time, bottom)
-        else:
-            self._free_in_air = 0
-            if not (left or right):
-                self._held = False
+        self.pick.look(self.rig.time, bottom, *self.rig.world.fingers_touching(self.block))
 
     # -- judging -------------------------------------------------------------------------------
     def placement(self) -> tuple[float, float, float]:
