@@ -46,7 +46,7 @@ def figures(seeds: int) -> dict:
                                      context["targets"], task.fill_times)
             kept["near"] = float(speeds[near].max())
             kept["between"] = float(speeds[~near & (grip >= checker.GRIP_CLOSED)].max())
-            kept["misses"] = [float(np.linalg.norm(task._poses[name][0] - np.array(t[:3])))
+            kept["misses"] = [float(np.linalg.norm(task.centre(name) - np.array(t[:3])))
                               for name, t in zip(task.on_targets(), context["targets"])
                               if name is not None]
             kept["arrangement"] = context["arrangement"]

@@ -183,8 +183,8 @@ def _where(target) -> str:
 
 def _missing(pick: PickJudge, target) -> str:
     """What the nearest block lacks to count as placed on this target."""
-    nearest = min(pick.blocks, key=lambda b: float(np.linalg.norm(pick._poses[b][0] - target[:3])))
-    position, orientation, speed = pick._poses[nearest]
+    nearest = min(pick.blocks, key=lambda b: float(np.linalg.norm(pick.centre(b) - target[:3])))
+    position, orientation, speed = pick.pose(nearest)
     off = float(np.linalg.norm(position - np.array(target[:3])))
     if off > POSITION_TOL:
         return f"the nearest block ({nearest}) is {off:.1f} cm from it"
