@@ -36,8 +36,9 @@ step's reward, so SB3's HerReplayBuffer works unchanged; `reward_type` is
 "sparse" there unless given. A task has one reward in every mode: with a goal
 it is the view's `compute_reward` of the achieved goal after the step against
 the desired goal of the observation the action was taken from (in cm outside
-goal mode, goal mode's points scaled back), without one the view's `reward`. `obs_mode="pixels"` adds to the state Dict
-"image", the overhead camera's grey picture as uint8 height x width x 1
+goal mode, goal mode's points scaled back), without one the view's `reward`.
+`obs_mode="pixels"` adds to the state Dict "image", the overhead camera's
+grey picture as uint8 height x width x 1
 (channel last, as SB3's CnnPolicy and MultiInputPolicy take images), drawn by
 the fast renderer (World.overhead_image(renderer="fast")) so that looking
 every step costs under a millisecond (0.5 ms at 320 x 240).
