@@ -49,7 +49,7 @@ def _in_arm_strip(x: float, y: float, radius: float) -> bool:
 def reachable_down_low_and_high(points: list[tuple[float, float]], robot: RobotSpec) -> bool:
     """Whether the tool can point straight down over every (x, y) point at each of
     REACH_HEIGHTS, roll at home, elbow up: the inverse kinematics' own reach, no motor margin
-    (Pick's targets keep one: rhino_gym.envs.pick's reachable_with_motor_margin)."""
+    (Pick's targets keep one: rhino_gym.envs.pick.scene.reachable_with_motor_margin)."""
     roll = math.exp(robot.q_home[4] / math.pi)
     w = np.array([[x, y, z, 0.0, 0.0, -roll] for x, y in points for z in REACH_HEIGHTS])
     return bool(reachable(w, robot).all())

@@ -4,9 +4,9 @@ drop, by VPick's rules (the checker's "picked up and carried", projects/vpick/RE
 The block is lifted when both fingers touch it with its bottom more than
 LIFTED cm above the table; it is dropped when, after a hold, it is DROP_PERIODS
 looks in a row with no finger on it and its bottom still more than LIFTED cm
-up: free in the air. (Pick's drop test is another, rhino_gym.envs.pick's
-release watch: a carried block let go that falls more than 0.5 cm before it
-comes to rest.)
+up: free in the air. (Pick's drop test is another,
+rhino_gym.envs.pick.watch.ReleaseWatch: a carried block let go that falls
+more than 0.5 cm before it comes to rest.)
 """
 from __future__ import annotations
 
