@@ -83,7 +83,7 @@ def test_every_reset_makes_the_frames_and_the_rod_again_on_the_tool(make_env):
     env = make_env("RhinoGym/Thread-v0", obs_mode="state")
     for seed in (3, 3, 4):
         obs, info = env.reset(seed=seed)
-        task, world = env.unwrapped.task, env.unwrapped.rig.world
+        task, world = env.unwrapped.judge, env.unwrapped.rig.world
         assert len(task.frames) == 3 and p.getNumBodies(physicsClientId=world.client) >= 5
         for _ in range(10):
             obs, *_ = env.step("E-8\rD+8")  # the rod stays on the moving tool
@@ -161,14 +161,19 @@ def test_the_reference_through_the_env_succeeds_and_a_joint_move_fails_on_the_to
     line = EnvSteps(env)
     reference.thread(line, text)
     assert line.done and line.info["is_success"] and line.info["threaded"] == 3
-    assert line.info["touches"] == [] and line.rewards[-1] > 9  # +10 on success
+    # dense: minus the rod tip's distance from DEPTH past the last plane / 10, no bonus
+    judge, view = env.unwrapped.judge, env.unwrapped.view
+    miss = np.linalg.norm(judge.rod_pose()[0] - view.desired_goal())
+    assert line.info["touches"] == [] and line.rewards[-1] == pytest.approx(-miss / 10.0, abs=1e-6)
+    assert miss <= judge.goal_threshold and min(line.rewards) < -1.0  # from 10 cm off, and more
 
     env.reset(seed=5)
     wrong = EnvSteps(env)
     with_tail(tmp_path, "thread_joint_moves.tail.py").thread(wrong, text)
     assert wrong.done and not wrong.info["is_success"]
     assert "touched opening" in wrong.info["failure"] and wrong.info["touches"]
-    assert wrong.rewards[-1] < -4  # the touch costs 5
+    miss = np.linalg.norm(judge.rod_pose()[0] - view.desired_goal())
+    assert wrong.rewards[-1] == pytest.approx(-miss / 10.0, abs=1e-6)  # the touch costs nothing
 
 
 def test_thread_arguments_are_checked(make_env):
@@ -188,7 +193,7 @@ def test_thread_reference_threads_50_seeds_without_a_touch(reference, seeds):
     worst = []
 
     def keep(device, context):
-        tracker = device.task.tracker
+        tracker = device.judge.tracker
         assert tracker.complete and not tracker.touches
         worst.append(tracker.threaded[-1])
 

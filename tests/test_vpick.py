@@ -14,7 +14,8 @@ from gymnasium.utils import seeding
 from gymnasium.utils.env_checker import check_env
 
 from rhino_gym.envs.vpick import (
-    MARKS, MISS, PICKABLE, VPickTask, draw_episode, nominal_miss, vpick_workcell,
+    DROP_PERIODS, LIFTED, MARKS, MISS, PICKABLE, InAirDropWatch, VPickJudge, draw_episode,
+    nominal_miss, vpick_workcell,
 )
 from rhino_gym.grading.grader import grade
 from rhino_gym.grading.inprocess import grade_in_process
@@ -149,7 +150,7 @@ def test_vpick_picture_shows_every_block_and_mark(make_env):
 def test_vpick_success_failure_and_reward(make_env):
     env = make_env("RhinoGym/VPick-v0", obs_mode="state", block_positions=True)
     obs, info = env.reset(seed=5)
-    task: VPickTask = env.unwrapped.task
+    task: VPickJudge = env.unwrapped.judge
     assert obs["task"].shape == (14,) and not info["is_success"]
     world = env.unwrapped.rig.world
     named = next(b for b in task.episode.blocks if b.name == task.block)
@@ -161,19 +162,46 @@ def test_vpick_success_failure_and_reward(make_env):
 
     put(0.5)
     _, reward, terminated, _, info = env.step("")
-    assert info["is_success"] and terminated and reward > 5  # +10, minus the distances / 10
+    # dense: minus the block centre's distance from the goal point / 10, no bonus
+    assert info["is_success"] and terminated and reward == pytest.approx(-0.05, abs=2e-3)
     env.reset(seed=5)
     put(1.5)
     _, reward, terminated, _, info = env.step("")
-    assert not info["is_success"] and not terminated and reward < 0
+    assert not info["is_success"] and not terminated and reward == pytest.approx(-0.15, abs=2e-3)
     assert 1.4 < info["placement_error"] < 1.6
     other = next(b for b in task.episode.blocks if b.name not in (task.block, "mark1"))
     world.place_blocks((dataclasses.replace(other, position=(other.position[0] + 2, other.position[1])),))
     _, reward, terminated, _, info = env.step("")
-    assert terminated and f"the {other.name} was moved" in info["failure"] and reward < -9
+    assert terminated and f"the {other.name} was moved" in info["failure"]
+    assert reward == pytest.approx(-0.15, abs=2e-3)  # the failure costs nothing
     sparse = make_env("RhinoGym/VPick-v0", obs_mode="state", reward_type="sparse")
     sparse.reset(seed=5)
     assert sparse.step("")[1] == -1.0
+
+
+def test_the_drop_watch_counts_a_block_left_in_the_air_not_one_set_down_or_regripped():
+    up = LIFTED + 4.0
+    watch = InAirDropWatch()
+    watch.look(0.0, 0.0, True, True)  # gripped on the table: held, not lifted
+    assert watch.held and not watch.lifted
+    watch.look(0.1, up, True, True)
+    assert watch.lifted and watch.max_lift == up
+    for k in range(DROP_PERIODS - 1):  # let go in the air, then gripped again: no drop
+        watch.look(0.2 + 0.1 * k, up - 0.5, False, False)
+    watch.look(0.5, up, True, True)
+    assert watch.dropped_at is None
+    for k in range(DROP_PERIODS):
+        watch.look(1.0 + 0.1 * k, up - 0.5 * k, False, False)
+    assert watch.dropped_at == (1.0 + 0.1 * (DROP_PERIODS - 1), up - 0.5 * (DROP_PERIODS - 1))
+    watch.look(2.0, LIFTED + 2.0, False, False)
+    assert watch.dropped_at[0] < 2.0  # the first drop is kept
+
+    placed = InAirDropWatch()
+    placed.look(0.0, up, True, True)
+    placed.look(0.1, 0.0, True, True)  # set down on the table
+    for k in range(3 * DROP_PERIODS):
+        placed.look(0.2 + 0.1 * k, 0.0, False, False)  # released there
+    assert placed.lifted and placed.dropped_at is None and not placed.held
 
 
 def test_vpick_camera_jitter_can_be_off_and_the_block_chosen(make_env):

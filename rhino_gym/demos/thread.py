@@ -2,7 +2,7 @@
 
 Replays the recorded run of the THREAD reference program (projects/thread/reference:
 straight lines by bounded deviation, streamed as relative moves) on the grader's kind of
-SimDevice for Thread-v0 (fast mode, line time counted, the task watching every servo
+SimDevice for Thread-v0 (fast mode, line time counted, the judge watching every servo
 period) over a DeviceLine; the device's after_period hook draws a frame every few periods
 from a camera aimed at the board, with a caption of the sim time, the openings threaded and
 the touches. Seed 0 is docs/thread_demo.gif.
@@ -31,47 +31,47 @@ def make_device(seed: int) -> SimDevice:
     return SimDevice.for_env(ENV, seed=seed, mode="fast")
 
 
-def outcome(task) -> dict:
-    """What the demo reports of a run (the device's task as it ended): threaded or not, how
+def outcome(judge) -> dict:
+    """What the demo reports of a run (the device's judge as it ended): threaded or not, how
     many openings, how many touches, when."""
-    tracker = task.tracker
-    return {"success": bool(task.is_success()), "threaded": tracker.next,
+    tracker = judge.tracker
+    return {"success": bool(judge.is_success()), "threaded": tracker.next,
             "openings": len(tracker.openings), "touches": len(tracker.touches),
-            "time": round(task.rig.time, TIME_DIGITS)}
+            "time": round(judge.rig.time, TIME_DIGITS)}
 
 
-def camera(task) -> FilmCamera:
+def camera(judge) -> FilmCamera:
     """Looking down at the board from above the arm's right shoulder, so every frame shows
     its hole and the rod is seen going in."""
-    centres = np.array([opening.centre for opening in task.board.openings])
+    centres = np.array([opening.centre for opening in judge.board.openings])
     return FilmCamera(eye=tuple(EYE * CM), target=tuple(centres.mean(axis=0) * CM), fov=42.0,
                       size=SIZE)
 
 
-def _frame(task, film: FilmCamera) -> np.ndarray:
-    tracker = task.tracker
-    caption = (f"THREAD t={task.rig.time:5.1f}s  threaded {tracker.next}/{len(tracker.openings)}"
+def _frame(judge, film: FilmCamera) -> np.ndarray:
+    tracker = judge.tracker
+    caption = (f"THREAD t={judge.rig.time:5.1f}s  threaded {tracker.next}/{len(tracker.openings)}"
                f"  touches {len(tracker.touches)}")
-    return draw_status(film.shoot(task.rig.world.client), caption)
+    return draw_status(film.shoot(judge.rig.world.client), caption)
 
 
 def replay(recording: dict) -> tuple[list[np.ndarray], dict]:
     """A recorded run: its frames and its outcome."""
     device = make_device(recording["seed"])
     try:
-        task = device.task
-        film = camera(task)
-        frames = [_frame(task, film)]
+        judge = device.judge
+        film = camera(judge)
+        frames = [_frame(judge, film)]
         periods = [0]
 
         def draw() -> None:
             periods[0] += 1
             if periods[0] % FRAME_EVERY == 0:
-                frames.append(_frame(task, film))
+                frames.append(_frame(judge, film))
 
         device.after_period = draw
         replay_on_device(device, recording)
-        return frames, outcome(task)
+        return frames, outcome(judge)
     finally:
         device.close()
 
