@@ -6,11 +6,23 @@ time, error counters, closed switches, faults and the last command or error.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import compress
 
 from rhino_gym.controller import CHANNELS, MarkIII
 
 
-_ERRORS_FORMAT = " ".join(f"{c}%+d" for c in CHANNELS)
+
+class _Signed(dict):
+    """Counts as signed text ("+40", "-3", "+0"): the 8-bit counters' range made once (a
+    lookup is a third of the cost of `%+d`), anything else formatted when asked."""
+
+    def __missing__(self, value: int) -> str:
+        return "%+d" % value
+
+
+_SIGNED = _Signed({value: "%+d" % value for value in range(-128, 128)})
+_ERRORS_FORMAT = " ".join(f"{c}%s" for c in CHANNELS)
+_HEAD_FORMAT = f"t=%7.2f  {_ERRORS_FORMAT}  sw:%s"  # time, errors and switches in one go
 
 
 @dataclass
@@ -37,16 +49,22 @@ def status_text(controller: MarkIII, options: StatusOptions = StatusOptions(),
                 last_command: str = "", last_error: str = "") -> str:
     """Format the status line, e.g. `t=  1.25  A+40 B+0 ...  sw:BCDEF  STALL:A  > A?`.
 
-    Built every step, so it is plain %-formatting rather than anything clever.
+    Built every step (it is in every env step's info), so it is plain %-formatting and
+    C-level filtering rather than anything clever.
     """
-    parts = []
-    if options.time:
-        parts.append("t=%7.2f" % controller.time)
-    if options.errors:
-        parts.append(_ERRORS_FORMAT % tuple(state.error for state in controller.channels))
-    if options.switches:
-        closed = "".join([c for c, shut in zip(CHANNELS, controller.switch_closed) if shut])
-        parts.append("sw:" + (closed or "-"))
+    signed = _SIGNED
+    if options.time and options.errors and options.switches:  # as shown unless switched off
+        parts = [_HEAD_FORMAT % (controller.time,
+                                 *[signed[state.error] for state in controller.channels],
+                                 "".join(compress(CHANNELS, controller.switch_closed)) or "-")]
+    else:
+        parts = []
+        if options.time:
+            parts.append("t=%7.2f" % controller.time)
+        if options.errors:
+            parts.append(_ERRORS_FORMAT % tuple([signed[state.error] for state in controller.channels]))
+        if options.switches:
+            parts.append("sw:" + ("".join(compress(CHANNELS, controller.switch_closed)) or "-"))
     if options.faults:
         stalled, thermal = fault_channels(controller)
         if stalled:

@@ -146,5 +146,7 @@ def test_servo_encoders_agree_with_the_batch_kinematics(robot):
     q = phi @ robot.coupling_inverse.T
     batch = joint_to_counts(q, robot)
     channels = [CHANNELS.index(m.channel) for m in robot.motors]
-    scalar = np.array([[sense(list(row) + [0.0, 0.0])[0][c] for c in channels] for row in q])
+    # the kernel reads p.getJointStates' tuples (position first) and sets the switch flags
+    scalar = np.array([[sense([(x,) for x in [*row, 0.0, 0.0]], [0] * 8, [False] * 8)[0][c]
+                        for c in channels] for row in q])
     assert np.array_equal(batch, scalar)

@@ -35,9 +35,8 @@ import numpy as np
 import pybullet as p
 
 from rhino_gym.controller import CHANNELS, MarkIII
-from rhino_gym.sim.servo_kernels import command_kernel, sense_kernel
+from rhino_gym.sim.servo_kernels import command_kernel, period_kernel, sense_kernel
 from rhino_gym.sim.world import World
-
 
 
 class ServoLoop:
@@ -50,18 +49,14 @@ class ServoLoop:
         self.servo_substeps = servo_substeps
         self.period = servo_substeps * world.time_step
         self._sense_kernel = sense_kernel(robot)
+        self._period_kernel = period_kernel(robot)
         self._command_kernel = command_kernel(robot)
-        # (channel, first count, last count) of each switch window
-        self._windows = [(CHANNELS.index(m.channel), *m.switch_window) for m in robot.motors]
-        grip = robot.gripper
-        if grip is not None:
-            self._windows.append((CHANNELS.index(grip.channel), *grip.switch_window))
         self.joints = world.arm_joints + world.finger_joints
+        grip = robot.gripper
         self.forces = [m.max_torque for m in robot.motors] + ([grip.max_force] * 2 if grip else [])
         self.counts = [0] * 8  # encoder counts from hard home, by channel
-        self.targets = [0] * 8  # counts each motor is driven toward: encoder + drive error
         self._velocities: list[float] | None = None
-        self._drive: list[int] = []  # the drive the motor speeds were last set from
+        self._drive: list[int] = [0] * 8  # the drive the motor speeds were last set from
         self._positions: list[float] = []  # joints as last sensed (nothing moves in between)
         self._phi: tuple[float, ...] = ()
         self.pushes: list[tuple[str, tuple[float, float, float]]] = []
@@ -72,30 +67,48 @@ class ServoLoop:
         self._to_motor_torque = np.linalg.inv(robot.coupling).T  # tau_phi = C^-T tau_q
         self.sync()
 
+    @property
+    def targets(self) -> list[int]:
+        """Counts each motor is driven toward: encoder + drive error (before any deflection)."""
+        return [count + error for count, error in zip(self.counts, self._drive)]
+
+    def loaded(self) -> bool:
+        """Whether loads deflect the motors now (pushes, a tool force, or a deflection that
+        the next period undoes): then the speeds need the joints as sensed."""
+        return bool(self.pushes) or any(self.tool_force) or any(self.deflection)
+
     def sync(self) -> None:
         """Re-read the encoders without reporting motion (after a teleport or reset)."""
         self._velocities = None
-        self._sense(0.0, report=False)
-        self._command(self.period)
+        self._period(0.0, report=False)
 
     def update(self, dt: float) -> None:
         """One servo period: report encoder motion over dt, then set the motor speeds."""
-        self._sense(dt, report=True)
-        self._command(dt if dt > 0 else self.period)
+        self._period(dt, report=True)
+
+    def _period(self, dt: float, report: bool) -> None:
+        if self.loaded():
+            self._sense(dt, report)
+            self._command(dt if dt > 0 else self.period)
+            return
+        world, controller = self.world, self.controller
+        self.counts, self._drive, self._phi, self._positions, velocities = self._period_kernel(
+            p.getJointStates(world.arm, self.joints, physicsClientId=world.client), self.counts,
+            controller.switch_closed, controller.process if report else None, controller.drive,
+            dt, 1.0 / (dt if dt > 0 else self.period))
+        if velocities != self._velocities:
+            self._set_speeds(velocities)
 
     def _sense(self, dt: float, report: bool) -> None:
-        """Encoders from the joints, then the controller's bookkeeping and switches."""
-        positions = [s[0] for s in p.getJointStates(self.world.arm, self.joints,
-                                                    physicsClientId=self.world.client)]
-        counts, self._phi = self._sense_kernel(positions)
-        old = self.counts
-        self.counts, self._positions = counts, positions
+        """Encoders from the joints and the switches, then the controller's bookkeeping."""
+        world = self.world
         controller = self.controller
+        counts, moved, self._phi, self._positions = self._sense_kernel(
+            p.getJointStates(world.arm, self.joints, physicsClientId=world.client),
+            self.counts, controller.switch_closed)
+        self.counts = counts
         if report:
-            controller.process(dt, [new - was for new, was in zip(counts, old)])
-        closed = controller.switch_closed
-        for channel, low, high in self._windows:
-            closed[channel] = low <= counts[channel] <= high
+            controller.process(dt, moved)
 
     def loads(self) -> list[tuple[str, tuple[float, float, float]]]:
         """Every outside force on the arm now: the pushes and the tool-tip force."""
@@ -133,31 +146,63 @@ class ServoLoop:
         the loads' deflection) one period from now, from the joints as last sensed."""
         drive = self.controller.drive()
         self._drive = drive
-        targets = [count + error for count, error in zip(self.counts, drive)]
-        self.targets = targets
         if self.pushes or any(self.tool_force) or any(self.deflection):
             self.deflection = self._load_deflection()
-            targets = [target + bend for target, bend in zip(targets, self.deflection)]
+            targets = [count + error + bend
+                       for count, error, bend in zip(self.counts, drive, self.deflection)]
+        else:
+            targets = [count + error for count, error in zip(self.counts, drive)]
         velocities = self._command_kernel(self._phi, targets, self._positions, 1.0 / period)
         if velocities != self._velocities:
-            p.setJointMotorControlArray(self.world.arm, self.joints, p.VELOCITY_CONTROL,
-                                        targetVelocities=velocities, forces=self.forces,
-                                        physicsClientId=self.world.client)
-            self._velocities = velocities
+            self._set_speeds(velocities)
+
+    def _set_speeds(self, velocities: list[float]) -> None:
+        world = self.world
+        p.setJointMotorControlArray(world.arm, self.joints, p.VELOCITY_CONTROL,
+                                    targetVelocities=velocities, forces=self.forces,
+                                    physicsClientId=world.client)
+        self._velocities = velocities
 
     def run(self, substeps: int) -> None:
         """Advance the physics by `substeps`, with a servo update every servo period."""
-        world = self.world
-        cid = world.client
         if self.controller.drive() != self._drive:  # commands since the last update: act now
-            self._command(min(self.servo_substeps, substeps) * world.time_step)
+            self._command(min(self.servo_substeps, substeps) * self.world.time_step)
+        if self.loaded():
+            self._run_loaded(substeps)
+        else:
+            self._run_free(substeps)
+
+    def _run_loaded(self, substeps: int) -> None:
+        world = self.world
+        loads = self.loads()  # nothing changes them until run returns
         done = 0
         while done < substeps:
             chunk = min(self.servo_substeps, substeps - done)
-            loads = self.loads()
             for _ in range(chunk):
                 for link, force in loads:
                     world.push(link, force)
-                p.stepSimulation(physicsClientId=cid)
+                p.stepSimulation(physicsClientId=world.client)
             done += chunk
             self.update(chunk * world.time_step)
+
+    def _run_free(self, substeps: int) -> None:
+        """`_run_loaded` with no loads: the same periods (physics substeps, then the period
+        kernel's update), their state kept in locals until the last one."""
+        world, controller = self.world, self.controller
+        cid, arm, joints, time_step = world.client, world.arm, self.joints, world.time_step
+        step, read, kernel = p.stepSimulation, p.getJointStates, self._period_kernel
+        closed, process, drive = controller.switch_closed, controller.process, controller.drive
+        counts, velocities, per_period = self.counts, self._velocities, self.servo_substeps
+        done = 0
+        while done < substeps:
+            chunk = min(per_period, substeps - done)
+            for _ in range(chunk):
+                step(physicsClientId=cid)
+            done += chunk
+            dt = chunk * time_step
+            counts, self._drive, self._phi, self._positions, speeds = kernel(
+                read(arm, joints, physicsClientId=cid), counts, closed, process, drive, dt, 1.0 / dt)
+            self.counts = counts
+            if speeds != velocities:
+                self._set_speeds(speeds)
+                velocities = speeds

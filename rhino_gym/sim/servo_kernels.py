@@ -19,8 +19,16 @@ from rhino_gym.robots import RobotSpec
 
 CM = 0.01  # the fingers' joints are in metres
 
-SenseKernel = Callable[[Sequence[float]], tuple[list[int], tuple[float, ...]]]
-CommandKernel = Callable[[Sequence[float], Sequence[int], Sequence[float], float], list[float]]
+# (joint states from p.getJointStates, last counts, switch flags to set) ->
+# (counts by channel A..H, counts moved since the last counts, motor angles, joint positions)
+SenseKernel = Callable[[Sequence[tuple], Sequence[int], list[bool]],
+                       tuple[list[int], list[int], tuple[float, ...], list[float]]]
+# (motor angles, target counts, positions, 1/period) -> joint speeds
+CommandKernel = Callable[[Sequence[float], Sequence[float], Sequence[float], float], list[float]]
+# (joint states, last counts, switch flags, controller.process, controller.drive, dt, 1/period)
+# -> (counts, drive, motor angles, joint positions, joint speeds)
+PeriodKernel = Callable[..., tuple[list[int], list[int], tuple[float, ...], list[float],
+                                   list[float]]]
 
 
 def _linear(matrix: np.ndarray, name: str) -> list[str]:
@@ -33,9 +41,11 @@ def _linear(matrix: np.ndarray, name: str) -> list[str]:
     return rows
 
 
-def _round(expression: str) -> str:
-    """Round to the nearest count, ties away from zero (as kinematics.round_count)."""
-    return f"(int(({expression}) + 0.5) if ({expression}) >= 0 else -int(0.5 - ({expression})))"
+def _round(name: str, expression: str) -> list[str]:
+    """Lines that set `name` to `expression` rounded to the nearest count, ties away from zero
+    (as kinematics.round_count); the expression is evaluated once."""
+    return [f"    v = {expression}",
+            f"    {name} = int(v + 0.5) if v >= 0 else -int(0.5 - v)"]
 
 
 def _compile(source: str, name: str):
@@ -44,38 +54,47 @@ def _compile(source: str, name: str):
     return namespace[name]
 
 
-def sense_kernel(robot: RobotSpec) -> SenseKernel:
-    """positions (q1..q5, then the fingers) -> (encoder counts by channel A..H, motor angles)."""
+def _sense_lines(robot: RobotSpec) -> tuple[list[str], list[str], int]:
+    """Lines from joint states to positions x, motor angles p, counts c (by channel index)
+    and the switch flags; the count expressions by channel; how many joints are read."""
     n = len(robot.motors)
-    lines = ["def sense(x):", "    " + ", ".join(f"x{k}" for k in range(n)) + f", *fingers = x"]
+    joints = n + (2 if robot.gripper is not None else 0)
+    lines = [f"    x{k} = states[{k}][0]" for k in range(joints)]
     lines += [f"    p{k} = {expr}" for k, expr in enumerate(_linear(robot.coupling, "x"))]
     counts = ["0"] * len(CHANNELS)
     for k, motor in enumerate(robot.motors):
         home = float(robot.phi_home[motor.axis - 1])
-        counts[CHANNELS.index(motor.channel)] = _round(f"(p{k} - {home!r}) * {1 / motor.rad_per_count!r}")
+        channel = CHANNELS.index(motor.channel)
+        lines += _round(f"c{channel}", f"(p{k} - {home!r}) * {1 / motor.rad_per_count!r}")
+        counts[channel] = f"c{channel}"
     grip = robot.gripper
     if grip is not None:
-        counts[CHANNELS.index(grip.channel)] = _round(
-            f"(fingers[0] + fingers[1]) * {0.5 / (grip.cm_per_count * CM)!r}")
-    lines.append(f"    return [{', '.join(counts)}], ({', '.join(f'p{k}' for k in range(n))},)")
-    return _compile("\n".join(lines), "sense")
+        channel = CHANNELS.index(grip.channel)
+        lines += _round(f"c{channel}", f"(x{n} + x{n + 1}) * {0.5 / (grip.cm_per_count * CM)!r}")
+        counts[channel] = f"c{channel}"
+    windows = [(m.channel, m.switch_window) for m in robot.motors]
+    if grip is not None:
+        windows.append((grip.channel, grip.switch_window))
+    for channel, (low, high) in windows:
+        index = CHANNELS.index(channel)
+        lines.append(f"    closed[{index}] = {low!r} <= c{index} <= {high!r}")
+    return lines, counts, joints
 
 
-def command_kernel(robot: RobotSpec) -> CommandKernel:
-    """(motor angles, target counts by channel, positions, 1/period) -> joint speeds.
-
-    Each motor gets the speed that lands it on its target count one period
-    from now, capped at its speed and zero against its stop; joint speeds are
-    q' = C^-1 phi'; each finger moves toward the gripper's target the same way.
-    """
+def _command_lines(robot: RobotSpec, angle, target, position) -> tuple[list[str], list[str]]:
+    """Lines that give each motor the speed landing it on its target count one period from
+    now, capped at its speed and zero against its stop, then joint speeds q' = C^-1 phi';
+    each finger moves toward the gripper's target the same way. `angle(k)`, `target(channel)`
+    and `position(joint)` are the expressions of motor k's angle, a channel's target count and
+    a joint's position. Returns the lines and the joint speeds' expressions."""
     n = len(robot.motors)
-    lines = ["def command(phi, t, x, inv):"]
+    lines = []
     for k, motor in enumerate(robot.motors):
         home = float(robot.phi_home[motor.axis - 1])
         channel = CHANNELS.index(motor.channel)
         vmax, (low, high) = motor.max_speed, motor.limits
-        lines += [f"    a = phi[{k}]",
-                  f"    r{k} = ({home!r} + t[{channel}] * {motor.rad_per_count!r} - a) * inv",
+        lines += [f"    a = {angle(k)}",
+                  f"    r{k} = ({home!r} + {target(channel)} * {motor.rad_per_count!r} - a) * inv",
                   f"    if r{k} > {vmax!r}: r{k} = {vmax!r}",
                   f"    elif r{k} < {-vmax!r}: r{k} = {-vmax!r}"]
         if math.isfinite(high):
@@ -86,11 +105,51 @@ def command_kernel(robot: RobotSpec) -> CommandKernel:
     grip = robot.gripper
     if grip is not None:
         goal_per_count, vmax = grip.cm_per_count * CM, grip.max_speed * CM
-        lines.append(f"    g = t[{CHANNELS.index(grip.channel)}] * {goal_per_count!r}")
+        lines.append(f"    g = {target(CHANNELS.index(grip.channel))} * {goal_per_count!r}")
         for f, index in enumerate((n, n + 1)):
-            lines += [f"    f{f} = (g - x[{index}]) * inv",
+            lines += [f"    f{f} = (g - {position(index)}) * inv",
                       f"    if f{f} > {vmax!r}: f{f} = {vmax!r}",
                       f"    elif f{f} < {-vmax!r}: f{f} = {-vmax!r}"]
         out += ["f0", "f1"]
-    lines.append(f"    return [{', '.join(out)}]")
+    return lines, out
+
+
+def sense_kernel(robot: RobotSpec) -> SenseKernel:
+    """One servo period's reading: joint states (p.getJointStates' tuples, as they come) ->
+    encoder counts by channel A..H, the counts each moved since `old`, the motor angles
+    phi = C q and the joint positions (q1..q5, then the fingers); each limit switch's flag
+    in `closed` is set from its window."""
+    n = len(robot.motors)
+    lines, counts, joints = _sense_lines(robot)
+    moved = [f"{name} - old[{index}]" if name != "0" else "0" for index, name in enumerate(counts)]
+    lines.append(f"    return ([{', '.join(counts)}], [{', '.join(moved)}], "
+                 f"({', '.join(f'p{k}' for k in range(n))},), "
+                 f"[{', '.join(f'x{k}' for k in range(joints))}])")
+    return _compile("\n".join(["def sense(states, old, closed):", *lines]), "sense")
+
+
+def command_kernel(robot: RobotSpec) -> CommandKernel:
+    """(motor angles, target counts by channel, positions, 1/period) -> joint speeds."""
+    lines, out = _command_lines(robot, lambda k: f"phi[{k}]", lambda c: f"t[{c}]",
+                                lambda j: f"x[{j}]")
+    lines = ["def command(phi, t, x, inv):", *lines, f"    return [{', '.join(out)}]"]
     return _compile("\n".join(lines), "command")
+
+
+def period_kernel(robot: RobotSpec) -> PeriodKernel:
+    """A whole servo period without loads, in one call: sense_kernel's reading, then
+    `process(dt, moved)` (the controller's bookkeeping; None: none, as after a reset), then
+    `drive()`, then command_kernel's speeds toward counts + drive. The same arithmetic in
+    the same order as those two kernels, with no lists in between."""
+    n = len(robot.motors)
+    sense, counts, joints = _sense_lines(robot)
+    moved = [f"{name} - old[{index}]" if name != "0" else "0" for index, name in enumerate(counts)]
+    command, out = _command_lines(robot, lambda k: f"p{k}", lambda c: f"({counts[c]} + d[{c}])",
+                                  lambda j: f"x{j}")
+    lines = ["def period(states, old, closed, process, drive, dt, inv):", *sense,
+             "    if process is not None:",
+             f"        process(dt, [{', '.join(moved)}])",
+             "    d = drive()", *command,
+             f"    return ([{', '.join(counts)}], d, ({', '.join(f'p{k}' for k in range(n))},), "
+             f"[{', '.join(f'x{k}' for k in range(joints))}], [{', '.join(out)}])"]
+    return _compile("\n".join(lines), "period")
