@@ -40,6 +40,7 @@ READ, WRITE = selectors.EVENT_READ, selectors.EVENT_WRITE
 
 
 ACCEPT_BURST = 16  # connections taken from the backlog in one round
+SEND_PIECE = 65536  # bytes handed to one send
 
 
 class Endpoint:
@@ -79,6 +80,7 @@ class Server:
         self.discarded = 0  # bytes of gone clients' commands never run (past ORPHAN_LIMIT)
         self._turn = 0
         self._last_status = 0.0
+        self._status_shown = status_stream is not None or device.rig.world.gui
         self._stopped = threading.Event()
         if self.pty:
             self._add(Endpoint(self.pty, "pty"))
@@ -118,54 +120,81 @@ class Server:
             self.close()
 
     def _timeout(self) -> float:
-        endpoints = self.endpoints.values()
-        if (self.device.owes_time() or any(c.runnable() for c in self.orphans)
-                or any(e.connection.runnable() and not self._backed_up(e) for e in endpoints)):
-            return 0.0  # work to do now
-        connections = [e.connection for e in endpoints] + list(self.orphans)
-        wait = 0.05 if self.device.mode == "fast" else 0.005
-        dues = [d for d in map(self.device.next_due, connections) if d is not None]
-        dues += [deadline for _, deadline in self.refusing.values()]
-        if dues:
-            wait = max(0.0, min(wait, min(dues) - time.monotonic()))
+        """0 while there is work to do now; else how long the select may sleep (until the next
+        reply, realtime wait or refusal falls due). Cheap when one client sends one command at
+        a time: each connection is looked at once."""
+        device = self.device
+        if device.owes_time():
+            return 0.0  # a ~WAIT to run off
+        due = None
+        for endpoint in self.endpoints.values():
+            connection = endpoint.connection
+            if connection.runnable() and not self._backed_up(endpoint):
+                return 0.0  # commands to run now
+            if connection.pending or connection.waiting:
+                due = _earliest(due, device.next_due(connection))
+        for connection in self.orphans:
+            if connection.runnable():
+                return 0.0
+            if connection.pending or connection.waiting:
+                due = _earliest(due, device.next_due(connection))
+        for _, deadline in self.refusing.values():
+            due = _earliest(due, deadline)
+        wait = 0.05 if device.mode == "fast" else 0.005
+        if due is not None:
+            wait = max(0.0, min(wait, due - time.monotonic()))
         return wait
 
     def poll(self, timeout: float) -> None:
         """One round: read what is ready, run a slice of everything, send what is due."""
+        endpoints = self.endpoints
         for key, mask in self.selector.select(timeout):
-            if key.data == "listen":
+            data = key.data
+            if data == "listen":
                 self._accept()
-            elif key.data == "refusing":
+            elif data == "refusing":
                 if key.fd in self.refusing:
                     self._tell_busy(key.fd)
-            elif self.endpoints.get(key.fd) is key.data:  # not dropped earlier this round
+            elif endpoints.get(key.fd) is data:  # not dropped earlier this round
                 if mask & READ:
-                    self._read(key.data)
-                if mask & WRITE and self.endpoints.get(key.fd) is key.data:
-                    self._flush(key.data)
-        now = time.monotonic()
-        for fd in [fd for fd, (_, deadline) in self.refusing.items() if deadline <= now]:
-            self._tell_busy(fd)
-        self.device.tick()
-        self.device.pay(SLICE_SIM)
-        for connection in list(self.orphans):  # first: they sent before whoever came next
-            self._run(connection, None)
-            self.device.ready(connection, float("inf"))  # their replies go nowhere
-            if not connection.inbox and not connection.waiting:
-                self.orphans.remove(connection)
-        endpoints = list(self.endpoints.values())
-        self._turn = (self._turn + 1) % max(1, len(endpoints))
-        for endpoint in endpoints[self._turn:] + endpoints[:self._turn]:  # nobody always first
-            if not self._backed_up(endpoint):
-                self._run(endpoint.connection, self.output_limit - len(endpoint.outgoing))
-            endpoint.outgoing += self.device.ready(endpoint.connection)
+                    self._read(data)
+                if mask & WRITE and endpoints.get(key.fd) is data:
+                    self._flush(data)
+        if self.refusing:
+            now = time.monotonic()
+            for fd in [fd for fd, (_, deadline) in self.refusing.items() if deadline <= now]:
+                self._tell_busy(fd)
+        device = self.device
+        device.tick()
+        device.pay(SLICE_SIM)
+        if self.orphans:
+            self._run_orphans()
+        order = list(endpoints.values())
+        if len(order) > 1:  # nobody always first
+            self._turn = (self._turn + 1) % len(order)
+            order = order[self._turn:] + order[:self._turn]
+        for endpoint in order:
+            connection = endpoint.connection
+            if (connection.inbox or connection.waiting) and not self._backed_up(endpoint):
+                self._run(connection, self.output_limit - len(endpoint.outgoing))
+            if connection.pending:
+                endpoint.outgoing += device.ready(connection)
             if endpoint.outgoing:
                 self._flush(endpoint)
             if self._finished(endpoint):
                 self._drop(endpoint)
                 continue
             self._watch(endpoint)
-        self._print_status()
+        if self._status_shown:
+            self._print_status()
+
+    def _run_orphans(self) -> None:
+        """Gone clients' commands, first: they sent before whoever came next."""
+        for connection in list(self.orphans):
+            self._run(connection, None)
+            self.device.ready(connection, float("inf"))  # their replies go nowhere
+            if not connection.inbox and not connection.waiting:
+                self.orphans.remove(connection)
 
     def _run(self, connection: Connection, room: int | None) -> None:
         """A slice of its commands; `room`: reply bytes it may still queue (one reply may pass it)."""
@@ -181,13 +210,13 @@ class Server:
             self._gone(endpoint)
         elif data:
             endpoint.connection.inbox += data
-        elif getattr(endpoint.transport, "finished_sending", False) and endpoint is self.tcp_client:
+        elif endpoint.transport.finished_sending and endpoint is self.tcp_client:
             self.tcp_client = None  # half-closed: the slot is free, its replies still go out
 
     def _finished(self, endpoint: Endpoint) -> bool:
         """A half-closed client whose every command ran and every reply went out."""
         connection = endpoint.connection
-        return (getattr(endpoint.transport, "finished_sending", False) and not connection.inbox
+        return (endpoint.transport.finished_sending and not connection.inbox
                 and not connection.waiting and not connection.pending and not endpoint.outgoing)
 
     def _gone(self, endpoint: Endpoint) -> None:
@@ -214,24 +243,26 @@ class Server:
             endpoint.connection.inbox += data
         if not endpoint.transport.has_gone():
             return False
-        if not getattr(endpoint.transport, "finished_sending", False):
+        if not endpoint.transport.finished_sending:
             self._gone(endpoint)  # broken, not half-closed: nothing more to send it
         elif endpoint is self.tcp_client:
             self.tcp_client = None
         return True
 
     def _flush(self, endpoint: Endpoint) -> None:
-        while endpoint.outgoing:
-            sent = endpoint.transport.write(bytes(endpoint.outgoing[:65536]))
+        outgoing, write = endpoint.outgoing, endpoint.transport.write
+        while outgoing:
+            # a short queue goes as it is (no copy); a long one in pieces
+            sent = write(outgoing if len(outgoing) <= SEND_PIECE else bytes(outgoing[:SEND_PIECE]))
             if not sent:
                 break
-            del endpoint.outgoing[:sent]
+            del outgoing[:sent]
 
     def _watch(self, endpoint: Endpoint) -> None:
         """Watch for reads only while the client's input and output are under their limits."""
         connection = endpoint.connection
         may_read = (len(connection.inbox) < INBOX_LIMIT and not self._backed_up(endpoint)
-                    and not getattr(endpoint.transport, "finished_sending", False))
+                    and not endpoint.transport.finished_sending)
         events = (READ if may_read else 0) | (WRITE if endpoint.outgoing else 0)
         if events == endpoint.events:
             return  # a syscall only when it changes
@@ -276,8 +307,6 @@ class Server:
     def _print_status(self) -> None:
         """The status line on the terminal, and in the GUI view when there is one."""
         world = self.device.rig.world
-        if self.status_stream is None and not world.gui:
-            return
         now = time.monotonic()
         if now - self._last_status >= self.status_every:
             self._last_status = now
@@ -298,6 +327,12 @@ class Server:
             self.listener.close()
             self.listener = None
         self.selector.close()
+
+
+def _earliest(due: float | None, other: float | None) -> float | None:
+    if other is None:
+        return due
+    return other if due is None or other < due else due
 
 
 def serve_in_thread(server: Server) -> threading.Thread:

@@ -22,6 +22,8 @@ class PtyPort:
     the line, and the controller, as it left them.
     """
 
+    finished_sending = False  # the line never closes (see TcpClient)
+
     def __init__(self, link: str | Path | None = None) -> None:
         self.master, self._slave = os.openpty()
         tty.setraw(self._slave, termios.TCSANOW)

@@ -20,13 +20,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
+import pybullet as p
 
 from rhino_gym.controller import Event, MarkIII, Result, ServoTiming
 from rhino_gym.robots import RobotSpec, load_robot
 from rhino_gym.sim.servo import ServoLoop
-from rhino_gym.sim.world import TIME_STEP, World
+from rhino_gym.sim.world import CM, TIME_STEP, World
 from rhino_gym.status import StatusOptions, status_text
 from rhino_gym.workcells import Block, WorkcellSpec, load_workcell
 
@@ -43,9 +45,8 @@ class Layout:
     blocks: tuple[Block, ...] = ()
 
 
-@dataclass(frozen=True, slots=True)
-class JournalEntry:
-    """One controller command as the controller saw it."""
+class JournalEntry(NamedTuple):
+    """One controller command as the controller saw it (a tuple: one is made per command)."""
 
     time: float  # sim s at which it ran
     command: str
@@ -158,11 +159,15 @@ class Rig:
     # -- acting ------------------------------------------------------------------------------
     def execute(self, command: str) -> Result:
         """Run one controller command now; the status line and the journal remember it."""
-        result = self.controller.execute(command)
+        controller = self.controller
+        result = controller.execute(command)
         self.last_command, self.last_error = command, result.error or ""
         if self.recording:
-            self._keep(self.record.journal,
-                       JournalEntry(self.controller.time, command, result.reply, result.error))
+            journal = self.record.journal
+            if len(journal) < RECORD_LIMIT:
+                journal.append(JournalEntry(controller.time, command, result.reply, result.error))
+            else:
+                self.record.dropped += 1
         return result
 
     def use_workcell(self, workcell: WorkcellSpec) -> None:
@@ -206,7 +211,9 @@ class Rig:
             raise ValueError(f"cannot advance by negative time {seconds}")
         periods = self.periods_due(seconds)
         self._owed = max(0.0, self._owed + seconds - periods * self.servo_period)
-        if periods and not self.recording and each_period is None:
+        if not periods:  # a serial line's command: its characters' time is carried over
+            return self.new_events()
+        if not self.recording and each_period is None:
             self.servo.run(periods * self.substeps)  # one call: no per-period Python
         else:
             for _ in range(periods):
@@ -220,7 +227,12 @@ class Rig:
     def _remember_period(self) -> None:
         time = self.controller.time
         self._keep(self.record.history, (time, tuple(self.encoder_counts())))
-        self._keep(self.record.tips, (time, *map(float, self.world.tool_pose()[:3, 3])))
+        world = self.world
+        # World.tool_pose()'s position (the same call and the same division), without the
+        # rotation and the 4x4 that a period's record does not keep
+        x, y, z = p.getLinkState(world.arm, world.tool_link, computeForwardKinematics=1,
+                                 physicsClientId=world.client)[4]
+        self._keep(self.record.tips, (time, x / CM, y / CM, z / CM))
 
     def _keep(self, log: list, item) -> None:
         if len(log) < RECORD_LIMIT:

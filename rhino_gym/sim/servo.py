@@ -35,7 +35,7 @@ import numpy as np
 import pybullet as p
 
 from rhino_gym.controller import CHANNELS, MarkIII
-from rhino_gym.sim.servo_kernels import command_kernel, period_kernel, sense_kernel
+from rhino_gym.sim.servo_kernels import command_kernel, drive_kernel, period_kernel, sense_kernel
 from rhino_gym.sim.world import World
 
 
@@ -51,6 +51,7 @@ class ServoLoop:
         self._sense_kernel = sense_kernel(robot)
         self._period_kernel = period_kernel(robot)
         self._command_kernel = command_kernel(robot)
+        self._drive_kernel = drive_kernel(robot)
         self.joints = world.arm_joints + world.finger_joints
         grip = robot.gripper
         self.forces = [m.max_torque for m in robot.motors] + ([grip.max_force] * 2 if grip else [])
@@ -146,13 +147,14 @@ class ServoLoop:
         the loads' deflection) one period from now, from the joints as last sensed."""
         drive = self.controller.drive()
         self._drive = drive
-        if self.pushes or any(self.tool_force) or any(self.deflection):
+        if self.loaded():
             self.deflection = self._load_deflection()
             targets = [count + error + bend
                        for count, error, bend in zip(self.counts, drive, self.deflection)]
+            velocities = self._command_kernel(self._phi, targets, self._positions, 1.0 / period)
         else:
-            targets = [count + error for count, error in zip(self.counts, drive)]
-        velocities = self._command_kernel(self._phi, targets, self._positions, 1.0 / period)
+            velocities = self._drive_kernel(self._phi, self.counts, drive, self._positions,
+                                            1.0 / period)
         if velocities != self._velocities:
             self._set_speeds(velocities)
 
@@ -187,22 +189,26 @@ class ServoLoop:
 
     def _run_free(self, substeps: int) -> None:
         """`_run_loaded` with no loads: the same periods (physics substeps, then the period
-        kernel's update), their state kept in locals until the last one."""
+        kernel's update, then the speeds if they changed), with the state in locals between
+        them and each pybullet call bound once."""
         world, controller = self.world, self.controller
-        cid, arm, joints, time_step = world.client, world.arm, self.joints, world.time_step
-        step, read, kernel = p.stepSimulation, p.getJointStates, self._period_kernel
+        cid, arm, joints, forces = world.client, world.arm, self.joints, self.forces
+        step, read, drive_motors = p.stepSimulation, p.getJointStates, p.setJointMotorControlArray
+        kernel, velocity_control = self._period_kernel, p.VELOCITY_CONTROL
         closed, process, drive = controller.switch_closed, controller.process, controller.drive
-        counts, velocities, per_period = self.counts, self._velocities, self.servo_substeps
-        done = 0
-        while done < substeps:
-            chunk = min(per_period, substeps - done)
-            for _ in range(chunk):
-                step(physicsClientId=cid)
-            done += chunk
-            dt = chunk * time_step
-            counts, self._drive, self._phi, self._positions, speeds = kernel(
-                read(arm, joints, physicsClientId=cid), counts, closed, process, drive, dt, 1.0 / dt)
-            self.counts = counts
-            if speeds != velocities:
-                self._set_speeds(speeds)
-                velocities = speeds
+        counts, velocities = self.counts, self._velocities
+        whole, rest = divmod(substeps, self.servo_substeps)
+        for periods, chunk in ((whole, self.servo_substeps), (1 if rest else 0, rest)):
+            dt = chunk * world.time_step
+            inv = 1.0 / dt if periods else 0.0
+            substep_range = range(chunk)
+            for _ in range(periods):
+                for _ in substep_range:
+                    step(physicsClientId=cid)
+                counts, self._drive, self._phi, self._positions, speeds = kernel(
+                    read(arm, joints, physicsClientId=cid), counts, closed, process, drive, dt, inv)
+                self.counts = counts
+                if speeds != velocities:
+                    drive_motors(arm, joints, velocity_control, targetVelocities=speeds,
+                                 forces=forces, physicsClientId=cid)
+                    self._velocities = velocities = speeds

@@ -23,6 +23,9 @@ CM = 0.01  # the fingers' joints are in metres
 # (counts by channel A..H, counts moved since the last counts, motor angles, joint positions)
 SenseKernel = Callable[[Sequence[tuple], Sequence[int], list[bool]],
                        tuple[list[int], list[int], tuple[float, ...], list[float]]]
+# (motor angles, counts, drive errors, positions, 1/period) -> joint speeds
+DriveKernel = Callable[[Sequence[float], Sequence[int], Sequence[int], Sequence[float], float],
+                       list[float]]
 # (motor angles, target counts, positions, 1/period) -> joint speeds
 CommandKernel = Callable[[Sequence[float], Sequence[float], Sequence[float], float], list[float]]
 # (joint states, last counts, switch flags, controller.process, controller.drive, dt, 1/period)
@@ -31,14 +34,41 @@ PeriodKernel = Callable[..., tuple[list[int], list[int], tuple[float, ...], list
                                    list[float]]]
 
 
+def _terms(row: np.ndarray, name: str) -> list[str]:
+    return [f"{name}{k}" if v == 1.0 else f"-{name}{k}" if v == -1.0 else f"{v!r}*{name}{k}"
+            for k, v in enumerate(row) if v != 0]
+
+
+def _sum(terms: list[str]) -> str:
+    """The terms added left to right, as Python evaluates `a + b - c`."""
+    return " ".join([terms[0]] + [f"- {t[1:]}" if t.startswith("-") else f"+ {t}"
+                                  for t in terms[1:]]) if terms else "0.0"
+
+
 def _linear(matrix: np.ndarray, name: str) -> list[str]:
     """Expressions of matrix @ name, one per row, zeros skipped."""
-    rows = []
-    for row in np.asarray(matrix, dtype=float):
-        terms = [(f"{name}{k}" if v == 1.0 else f"-{name}{k}" if v == -1.0 else f"{v!r}*{name}{k}")
-                 for k, v in enumerate(row) if v != 0]
-        rows.append(" + ".join(terms).replace("+ -", "- ") or "0.0")
-    return rows
+    return [_sum(_terms(row, name)) for row in np.asarray(matrix, dtype=float)]
+
+
+def _named_linear(matrix: np.ndarray, name: str, out: str) -> tuple[list[str], list[str]]:
+    """matrix @ name as assignments to out0, out1, ...: a row that is one input is that input's
+    name (no assignment), and a row that begins with an earlier row's terms adds the rest to
+    that row's name. Python adds left to right, so `x1 + x2 + x3` is `(x1 + x2) + x3`: the
+    same operations on the same numbers as the expressions of `_linear`."""
+    lines, names, done = [], [], []
+    for k, row in enumerate(np.asarray(matrix, dtype=float)):
+        terms = _terms(row, name)
+        if len(terms) == 1 and not terms[0].startswith("-") and "*" not in terms[0]:
+            names.append(terms[0])
+            done.append((terms, terms[0]))
+            continue
+        head, rest = max(((t, n) for t, n in done if terms[:len(t)] == t and len(t) > 1),
+                         key=lambda item: len(item[0]), default=((), None))
+        expression = _sum([rest, *terms[len(head):]]) if rest else _sum(terms)
+        lines.append(f"    {out}{k} = {expression}")
+        names.append(f"{out}{k}")
+        done.append((terms, f"{out}{k}"))
+    return lines, names
 
 
 def _round(name: str, expression: str) -> list[str]:
@@ -54,18 +84,21 @@ def _compile(source: str, name: str):
     return namespace[name]
 
 
-def _sense_lines(robot: RobotSpec) -> tuple[list[str], list[str], int]:
-    """Lines from joint states to positions x, motor angles p, counts c (by channel index)
-    and the switch flags; the count expressions by channel; how many joints are read."""
+def _sense_lines(robot: RobotSpec) -> tuple[list[str], list[str], int, list[str]]:
+    """Lines from joint states to positions x, motor angles, counts c (by channel index) and
+    the switch flags; the count expressions by channel; how many joints are read; the names
+    of the motor angles."""
     n = len(robot.motors)
     joints = n + (2 if robot.gripper is not None else 0)
     lines = [f"    x{k} = states[{k}][0]" for k in range(joints)]
-    lines += [f"    p{k} = {expr}" for k, expr in enumerate(_linear(robot.coupling, "x"))]
+    angle_lines, angles = _named_linear(robot.coupling, "x", "p")
+    lines += angle_lines
     counts = ["0"] * len(CHANNELS)
     for k, motor in enumerate(robot.motors):
         home = float(robot.phi_home[motor.axis - 1])
         channel = CHANNELS.index(motor.channel)
-        lines += _round(f"c{channel}", f"(p{k} - {home!r}) * {1 / motor.rad_per_count!r}")
+        offset = angles[k] if home == 0.0 else f"({angles[k]} - {home!r})"  # x - 0.0 is x
+        lines += _round(f"c{channel}", f"{offset} * {1 / motor.rad_per_count!r}")
         counts[channel] = f"c{channel}"
     grip = robot.gripper
     if grip is not None:
@@ -78,7 +111,7 @@ def _sense_lines(robot: RobotSpec) -> tuple[list[str], list[str], int]:
     for channel, (low, high) in windows:
         index = CHANNELS.index(channel)
         lines.append(f"    closed[{index}] = {low!r} <= c{index} <= {high!r}")
-    return lines, counts, joints
+    return lines, counts, joints, angles
 
 
 def _command_lines(robot: RobotSpec, angle, target, position) -> tuple[list[str], list[str]]:
@@ -93,14 +126,19 @@ def _command_lines(robot: RobotSpec, angle, target, position) -> tuple[list[str]
         home = float(robot.phi_home[motor.axis - 1])
         channel = CHANNELS.index(motor.channel)
         vmax, (low, high) = motor.max_speed, motor.limits
-        lines += [f"    a = {angle(k)}",
-                  f"    r{k} = ({home!r} + {target(channel)} * {motor.rad_per_count!r} - a) * inv",
+        a = angle(k)
+        if not a.isidentifier():
+            lines.append(f"    a = {a}")
+            a = "a"
+        lines += [f"    r{k} = ({home!r} + {target(channel)} * {motor.rad_per_count!r} - {a}) * inv",
                   f"    if r{k} > {vmax!r}: r{k} = {vmax!r}",
                   f"    elif r{k} < {-vmax!r}: r{k} = {-vmax!r}"]
+        stops = []  # the speed is zero against a stop
         if math.isfinite(high):
-            lines.append(f"    if r{k} > 0 and a >= {high!r}: r{k} = 0.0  # against the stop")
+            stops += [f"    if r{k} > 0:", f"        if {a} >= {high!r}: r{k} = 0.0"]
         if math.isfinite(low):
-            lines.append(f"    if r{k} < 0 and a <= {low!r}: r{k} = 0.0")
+            stops += [f"    {'el' if stops else ''}if r{k} < 0:", f"        if {a} <= {low!r}: r{k} = 0.0"]
+        lines += stops
     out = _linear(robot.coupling_inverse, "r")
     grip = robot.gripper
     if grip is not None:
@@ -119,11 +157,10 @@ def sense_kernel(robot: RobotSpec) -> SenseKernel:
     encoder counts by channel A..H, the counts each moved since `old`, the motor angles
     phi = C q and the joint positions (q1..q5, then the fingers); each limit switch's flag
     in `closed` is set from its window."""
-    n = len(robot.motors)
-    lines, counts, joints = _sense_lines(robot)
+    lines, counts, joints, angles = _sense_lines(robot)
     moved = [f"{name} - old[{index}]" if name != "0" else "0" for index, name in enumerate(counts)]
     lines.append(f"    return ([{', '.join(counts)}], [{', '.join(moved)}], "
-                 f"({', '.join(f'p{k}' for k in range(n))},), "
+                 f"({', '.join(angles)},), "
                  f"[{', '.join(f'x{k}' for k in range(joints))}])")
     return _compile("\n".join(["def sense(states, old, closed):", *lines]), "sense")
 
@@ -136,20 +173,28 @@ def command_kernel(robot: RobotSpec) -> CommandKernel:
     return _compile("\n".join(lines), "command")
 
 
+def drive_kernel(robot: RobotSpec) -> DriveKernel:
+    """command_kernel with the targets counts + drive formed inline (whole counts, no load
+    deflecting them): the speeds set again when commands change the drive between periods."""
+    lines, out = _command_lines(robot, lambda k: f"phi[{k}]", lambda c: f"(n[{c}] + d[{c}])",
+                                lambda j: f"x[{j}]")
+    lines = ["def drive(phi, n, d, x, inv):", *lines, f"    return [{', '.join(out)}]"]
+    return _compile("\n".join(lines), "drive")
+
+
 def period_kernel(robot: RobotSpec) -> PeriodKernel:
     """A whole servo period without loads, in one call: sense_kernel's reading, then
     `process(dt, moved)` (the controller's bookkeeping; None: none, as after a reset), then
     `drive()`, then command_kernel's speeds toward counts + drive. The same arithmetic in
     the same order as those two kernels, with no lists in between."""
-    n = len(robot.motors)
-    sense, counts, joints = _sense_lines(robot)
+    sense, counts, joints, angles = _sense_lines(robot)
     moved = [f"{name} - old[{index}]" if name != "0" else "0" for index, name in enumerate(counts)]
-    command, out = _command_lines(robot, lambda k: f"p{k}", lambda c: f"({counts[c]} + d[{c}])",
+    command, out = _command_lines(robot, angles.__getitem__, lambda c: f"({counts[c]} + d[{c}])",
                                   lambda j: f"x{j}")
     lines = ["def period(states, old, closed, process, drive, dt, inv):", *sense,
              "    if process is not None:",
              f"        process(dt, [{', '.join(moved)}])",
              "    d = drive()", *command,
-             f"    return ([{', '.join(counts)}], d, ({', '.join(f'p{k}' for k in range(n))},), "
+             f"    return ([{', '.join(counts)}], d, ({', '.join(angles)},), "
              f"[{', '.join(f'x{k}' for k in range(joints))}], [{', '.join(out)}])"]
     return _compile("\n".join(lines), "period")
