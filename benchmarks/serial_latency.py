@@ -1,21 +1,46 @@
-"""Round-trip time of `A?` over the pty and over TCP in fast mode, beside the real line's time.
+"""Round trip of `A?` over TCP to `rhino-gym serve --mode fast`, beside the server before its hardening, in one run.
 
-The server runs as its own process (`rhino-gym serve --mode fast`), as a
-student's would; the client is pyserial. For each transport: p50 and p99 of
-the `A?` round trip (write, read the one reply byte), and commands per second
-sent back to back. The real Mark III line at 9600 baud, 7 data bits, even
-parity and 2 stop bits takes 11 bits a character, so `A?` CR and its reply
-byte occupy it for 4 x 11 / 9600 s = 4.58 ms. Targets: p99 at most 1 ms and at
-least 5,000 commands per second on both transports.
+Each server is a process of its own on loopback, as a student's would be; the
+client is a plain socket (TCP_NODELAY, as the server sets on its side) that
+writes `A?` CR and reads the one reply byte, one command at a time. Figures
+per server: commands per second sent back to back, p50, p99 and max of the
+round trip, and the server's CPU time per command (from /proc: it leaves out
+the time the server waited for a core, so it tells how the servers compare on
+a machine shared with others).
 
-    python benchmarks/serial_latency.py [--count 20000]
+The peer is the server as it was before the hardening (back-pressure, input
+limits, fairness between clients, commit HARDENING): that commit's parent's
+rhino_gym/serial/server.py and transports.py, taken from git into a temporary
+folder and run with today's SimDevice, Rig and sim under them, so the two
+differ in the server's loop alone. Without git history it is left out and
+the figure measured before the hardening is quoted instead.
+
+The servers are measured in turn, `--repeats` times; each figure is the median
+over the repeats and the ratio is the median of the ratios within a repeat;
+the load average is recorded beside them. A pyserial client on the current
+server's pty is measured once for reference. The real Mark III line at 9600
+baud, 7 data bits, even parity and 2 stop bits takes 11 bits a character, so
+`A?` CR and its reply byte occupy it for 4 x 11 / 9600 s = 4.58 ms.
+
+Targets: over TCP at least 15,000 commands per second with p99 at most 0.3 ms.
+
+    python benchmarks/serial_latency.py [--count 20000] [--repeats 5]
+    python benchmarks/serial_latency.py --serve-peer DIR   (what the peer process runs)
 """
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import os
 import re
+import shutil
+import signal
+import socket
+import statistics
+import struct
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -26,37 +51,96 @@ from rhino_gym.benchmarking import write_results
 from rhino_gym.serial.linetime import char_time
 
 RESULTS = Path(__file__).parent / "results" / "serial_latency.json"
+REPO = Path(__file__).resolve().parents[1]
+HARDENING = "2e4ca002aa44fdb4a46f4d52ec2194b9d6de0020"  # the server's hardening, first commit
+PEER_FILES = ("server.py", "transports.py")
+MEASURED_BEFORE_HARDENING = {"commands_per_second": 19_399, "p50_ms": 0.020, "p99_ms": 0.238,
+                             "measured": "2026-12-22, the same plain-TCP client"}
 
 
-def start_server() -> tuple[subprocess.Popen, str, str]:
-    process = subprocess.Popen(
-        [sys.executable, "-m", "rhino_gym.cli", "serve", "--mode", "fast", "--pty", "--tcp", "0",
-         "--quiet"], stdout=subprocess.PIPE, text=True)
-    pty = url = None
-    while pty is None or url is None:
+def start(command: list[str]) -> tuple[subprocess.Popen, str | None, int]:
+    """A server process and the pty path and TCP port it prints."""
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
+    pty, port = None, None
+    while port is None:
         line = process.stdout.readline()
         if not line:
-            raise RuntimeError("the server exited before printing its ports")
+            raise RuntimeError(f"the server {command} exited before printing its port")
         if match := re.match(r"pty: (\S+)", line):
             pty = match.group(1)
-        if match := re.match(r"tcp: (\S+)", line):
-            url = match.group(1)
-    return process, pty, url
+        if match := re.match(r"tcp: socket://[\d.]+:(\d+)", line):
+            port = int(match.group(1))
+    return process, pty, port
 
 
-def measure(port: serial.SerialBase, count: int, warmup: int = 500) -> dict:
+def start_current() -> tuple[subprocess.Popen, str | None, int]:
+    return start([sys.executable, "-m", "rhino_gym.cli", "serve", "--mode", "fast", "--pty",
+                  "--tcp", "0", "--quiet"])
+
+
+def peer_folder() -> Path | None:
+    """The pre-hardening server's files in a temporary folder, or None without git history."""
+    folder = Path(tempfile.mkdtemp(prefix="rhino-pre-hardening-"))
+    for name in PEER_FILES:
+        shown = subprocess.run(["git", "-C", str(REPO), "show",
+                                f"{HARDENING}^:rhino_gym/serial/{name}"],
+                               capture_output=True, text=True)
+        if shown.returncode != 0:
+            return None
+        (folder / name).write_text(shown.stdout)
+    return folder
+
+
+def serve_peer(folder: Path) -> None:
+    """Run the pre-hardening server from `folder` on TCP (as `rhino-gym serve --mode fast`
+    would: Home-v0, seed 0) until SIGTERM. Its own transports module stands in for today's
+    while its server module is loaded, in this process only."""
+    from rhino_gym.serial import SimDevice
+
+    def load(name: str, path: Path):
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module
+
+    today = sys.modules["rhino_gym.serial.transports"]
+    sys.modules["rhino_gym.serial.transports"] = load("pre_hardening_transports",
+                                                      folder / "transports.py")
+    try:
+        server_module = load("pre_hardening_server", folder / "server.py")
+    finally:
+        sys.modules["rhino_gym.serial.transports"] = today
+    device = SimDevice.for_env("RhinoGym/Home-v0", seed=0, mode="fast")
+    server = server_module.Server(device, pty=False, tcp_port=0)
+    signal.signal(signal.SIGTERM, lambda *_: server.stop())
+    for line in server.describe():
+        print(line, flush=True)
+    try:
+        server.serve()
+    finally:
+        device.close()
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process so far."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def round_trips(send, receive, count: int, warmup: int = 500) -> dict:
     for _ in range(warmup):
-        port.write(b"A?\r")
-        port.read(1)
+        send(b"A?\r")
+        receive(1)
     times = np.empty(count)
     replies = 0
-    start = time.perf_counter()
+    clock = time.perf_counter
+    start = clock()
     for i in range(count):
-        t0 = time.perf_counter()
-        port.write(b"A?\r")
-        replies += len(port.read(1))
-        times[i] = time.perf_counter() - t0
-    wall = time.perf_counter() - start
+        t0 = clock()
+        send(b"A?\r")
+        replies += len(receive(1))
+        times[i] = clock() - t0
+    wall = clock() - start
     if replies != count:
         raise RuntimeError(f"{count - replies} replies missing")
     return {"count": count, "p50_ms": float(np.percentile(times, 50) * 1e3),
@@ -64,37 +148,113 @@ def measure(port: serial.SerialBase, count: int, warmup: int = 500) -> dict:
             "max_ms": float(times.max() * 1e3), "commands_per_second": count / wall}
 
 
-def run(count: int = 20_000, out: Path = RESULTS) -> dict:
-    process, pty, url = start_server()
+def measure_tcp(sock: socket.socket, pid: int, count: int) -> dict:
+    before = cpu_seconds(pid)
+    figures = round_trips(sock.sendall, sock.recv, count)
+    figures["server_cpu_us_per_command"] = (cpu_seconds(pid) - before) / (count + 500) * 1e6
+    return figures
+
+
+def connect(port: int) -> socket.socket:
+    """A blocking socket whose reads give up after 5 s in the kernel (a Python timeout would
+    poll before every read)."""
+    sock = socket.create_connection(("127.0.0.1", port), timeout=5)
+    sock.settimeout(None)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVTIMEO, struct.pack("ll", 5, 0))
+    sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+    return sock
+
+
+def medians(runs: list[dict]) -> dict:
+    out = {key: statistics.median(run[key] for run in runs) for key in runs[0] if key != "count"}
+    out["count"] = runs[0]["count"]
+    out["commands_per_second_each_repeat"] = [run["commands_per_second"] for run in runs]
+    return out
+
+
+def run(count: int = 20_000, out: Path = RESULTS, repeats: int = 5, peer: bool = True) -> dict:
+    folder = peer_folder() if peer else None
+    servers = {"current": start_current()}
+    if folder is not None:
+        servers["pre_hardening"] = start([sys.executable, __file__, "--serve-peer", str(folder)])
+    load_before = os.getloadavg()
+    runs: dict[str, list[dict]] = {name: [] for name in servers}
     try:
+        sockets = {name: connect(port) for name, (_, _, port) in servers.items()}
+        for _ in range(repeats):
+            for name, (process, _, _) in servers.items():
+                runs[name].append(measure_tcp(sockets[name], process.pid, count))
+        for sock in sockets.values():
+            sock.close()
+        _, pty, _ = servers["current"]
         with serial.Serial(pty, 9600, bytesize=7, parity="E", stopbits=2, timeout=2) as port:
-            pty_figures = measure(port, count)
-        with serial.serial_for_url(url, timeout=2) as port:
-            tcp_figures = measure(port, count)
+            pty_figures = round_trips(port.write, port.read, count)
     finally:
-        process.terminate()
-        process.wait(10)
-    line_ms = 4 * char_time(9600, 7, "E", 2) * 1e3
+        for process, _, _ in servers.values():
+            process.terminate()
+            process.wait(10)
+        if folder is not None:
+            shutil.rmtree(folder, ignore_errors=True)
+    load_after = os.getloadavg()
+    tcp = medians(runs["current"])
     result = {
-        "pty": pty_figures, "tcp": tcp_figures,
-        "real_line_9600_7E2": {"round_trip_ms": line_ms, "commands_per_second": 1e3 / line_ms},
-        "targets": {t: {"p99_at_most_1ms": f["p99_ms"] <= 1.0,
-                        "at_least_5000_per_second": f["commands_per_second"] >= 5000}
-                    for t, f in (("pty", pty_figures), ("tcp", tcp_figures))},
+        "load_average": {"before": list(load_before), "after": list(load_after)},
+        "statistic": f"median of {repeats} repeats, the servers in turn",
+        "tcp": tcp,
+        "pty_pyserial": pty_figures,
+        "real_line_9600_7E2": {"round_trip_ms": 4 * char_time(9600, 7, "E", 2) * 1e3,
+                               "commands_per_second": 1 / (4 * char_time(9600, 7, "E", 2))},
     }
-    print(f"{'A? round trip':24}{'p50 ms':>10}{'p99 ms':>10}{'commands/s':>14}")
-    for name, f in (("pty (fast mode)", pty_figures), ("tcp (fast mode)", tcp_figures)):
-        print(f"{name:24}{f['p50_ms']:10.3f}{f['p99_ms']:10.3f}{f['commands_per_second']:14.0f}")
-    print(f"{'real line 9600 7E2':24}{line_ms:10.3f}{line_ms:10.3f}{1e3 / line_ms:14.0f}")
+    if "pre_hardening" in runs:
+        result["tcp_pre_hardening"] = medians(runs["pre_hardening"])
+        result["tcp_pre_hardening"]["source"] = (f"git show {HARDENING[:7]}^:rhino_gym/serial/"
+                                                 f"{{{','.join(PEER_FILES)}}} over today's device")
+        result["ratio_to_pre_hardening"] = {
+            key: statistics.median(now[key] / then[key]
+                                   for now, then in zip(runs["current"], runs["pre_hardening"]))
+            for key in ("commands_per_second", "p50_ms", "p99_ms", "server_cpu_us_per_command")}
+    else:
+        result["tcp_pre_hardening"] = {**MEASURED_BEFORE_HARDENING, "source": "quoted (no git)"}
+    result["targets"] = {"tcp_at_least_15000_per_second": tcp["commands_per_second"] >= 15_000,
+                         "tcp_p99_at_most_0.3ms": tcp["p99_ms"] <= 0.3}
+    report(result)
     return write_results(result, out)
 
 
-def main(argv: list[str] | None = None) -> dict:
+def report(result: dict) -> None:
+    print(f"load average {result['load_average']['before'][0]:.2f} before, "
+          f"{result['load_average']['after'][0]:.2f} after; {result['statistic']}")
+    print(f"{'A? round trip':30}{'commands/s':>12}{'p50 ms':>9}{'p99 ms':>9}{'server CPU us':>15}")
+    rows = [("tcp, current server", result["tcp"]),
+            ("tcp, pre-hardening server", result["tcp_pre_hardening"]),
+            ("pty (pyserial), current", result["pty_pyserial"])]
+    for name, f in rows:
+        cpu = f.get("server_cpu_us_per_command")
+        print(f"{name:30}{f['commands_per_second']:12.0f}{f['p50_ms']:9.3f}{f['p99_ms']:9.3f}"
+              f"{'' if cpu is None else f'{cpu:15.1f}'}")
+    line = result["real_line_9600_7E2"]
+    print(f"{'real line 9600 7E2':30}{line['commands_per_second']:12.0f}"
+          f"{line['round_trip_ms']:9.3f}{line['round_trip_ms']:9.3f}")
+    if "ratio_to_pre_hardening" in result:
+        ratio = result["ratio_to_pre_hardening"]
+        print(f"current / pre-hardening: {ratio['commands_per_second']:.2f}x the commands/s, "
+              f"{ratio['p50_ms']:.2f}x the p50, {ratio['p99_ms']:.2f}x the p99, "
+              f"{ratio['server_cpu_us_per_command']:.2f}x the server CPU per command")
+    print(f"targets: {result['targets']}")
+
+
+def main(argv: list[str] | None = None) -> dict | None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=20_000)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--no-peer", action="store_true", help="leave the pre-hardening server out")
     parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument("--serve-peer", type=Path, metavar="DIR", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    return run(args.count, args.out)
+    if args.serve_peer:
+        serve_peer(args.serve_peer)
+        return None
+    return run(args.count, args.out, args.repeats, not args.no_peer)
 
 
 if __name__ == "__main__":

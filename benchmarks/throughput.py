@@ -41,7 +41,6 @@ import os
 import platform
 import statistics
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import gymnasium
@@ -56,17 +55,17 @@ RESULTS = Path(__file__).parent / "results" / "throughput.json"
 MOTION_MIX = ("F5", "E-3", "D4", "", "C-2", "B3", "")
 
 
-@dataclass
 class Episode:
     """One episode of a workload: its seed and its actions, then what its motion took in
     PyBullet (recorded once): each motor call with the substep it came before, the number of
-    substeps and the joint states at the end."""
+    substeps and the joint states at the end. (A plain class: the tests load this script
+    without making it a module of sys.modules, which a dataclass needs.)"""
 
-    seed: int
-    actions: list[str]
-    motor_calls: list[tuple[int, tuple, dict]] | None = None
-    substeps: int = 0
-    final_state: tuple | None = None
+    def __init__(self, seed: int, actions: list[str]) -> None:
+        self.seed, self.actions = seed, actions
+        self.motor_calls: list[tuple[int, tuple, dict]] = []
+        self.substeps = 0
+        self.final_state: tuple | None = None
 
 
 class RecordingLine(EnvLine):

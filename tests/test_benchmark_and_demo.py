@@ -22,17 +22,25 @@ def load_benchmark(name):
 
 def test_throughput_benchmark_short_run_writes_its_figures(tmp_path):
     out = tmp_path / "throughput.json"
-    result = load_benchmark("throughput").run(episodes=1, idle_substeps=600, panda_steps=0,
-                                              out=out, repeats=1)
+    result = load_benchmark("throughput").run(mix_steps=60, episodes=1, idle_substeps=600,
+                                              panda_steps=0, out=out, repeats=1)
     saved = json.loads(out.read_text())
-    assert saved["home_v0"]["steps"] == result["home_v0"]["steps"] > 50
-    # the ceiling replays exactly the env's episodes: same substeps, same sim time
-    assert saved["raw_ceiling_same_motion"]["sim_seconds"] == pytest.approx(
-        saved["home_v0"]["sim_seconds"])
-    for key in ("home_v0", "raw_ceiling_same_motion", "raw_ceiling_idle"):
-        assert saved[key]["real_time_factor"] > 0 and saved[key]["steps_per_second"] > 0
-    assert saved["panda_reach_v3"] is None and saved["targets"]["at_least_4x_panda"] is None
-    assert isinstance(saved["targets"]["within_30_percent_of_ceiling"], bool)
+    assert saved["motion_mix"]["home_v0"]["steps"] == 60
+    for name in ("motion_mix", "home_replay"):
+        entry = saved[name]
+        assert entry["home_v0"]["steps"] == result[name]["home_v0"]["steps"] > 50
+        # the ceiling replays exactly the env's episodes: same substeps, same sim time, and it
+        # ends in the very joint states the env reached
+        assert entry["raw_ceiling_same_motion"]["sim_seconds"] == pytest.approx(
+            entry["home_v0"]["sim_seconds"])
+        assert entry["same_final_state"] is True
+        for key in ("home_v0", "raw_ceiling_same_motion"):
+            assert entry[key]["real_time_factor"] > 0 and entry[key]["steps_per_second"] > 0
+            assert entry[key]["cpu_seconds"] > 0
+    assert saved["raw_ceiling_idle"]["real_time_factor"] > 0
+    assert saved["panda_reach_v3"] is None and saved["targets"]["motion_mix_at_least_6x_panda"] is None
+    assert isinstance(saved["targets"]["motion_mix_within_25_percent_of_ceiling"], bool)
+    assert len(saved["load_average"]["before"]) == 3
 
 
 def test_demo_homes_the_arm_and_saves_a_gif(tmp_path, capsys):
@@ -65,15 +73,23 @@ def test_ik_benchmark_short_run_solves_every_target(tmp_path):
 
 
 def test_serial_latency_benchmark_short_run(tmp_path):
-    result = load_benchmark("serial_latency").run(count=300, out=tmp_path / "serial.json")
+    result = load_benchmark("serial_latency").run(count=300, out=tmp_path / "serial.json",
+                                                  repeats=1)
     saved = json.loads((tmp_path / "serial.json").read_text())
-    for transport in ("pty", "tcp"):
-        figures = saved[transport]
-        assert figures["count"] == 300  # every A? was answered (measure() raises otherwise)
+    for key in ("tcp", "pty_pyserial"):
+        figures = saved[key]
+        assert figures["count"] == 300  # every A? was answered (round_trips raises otherwise)
         assert 0 < figures["p50_ms"] <= figures["p99_ms"] <= figures["max_ms"]
         assert figures["commands_per_second"] > 0
+    assert saved["tcp"]["server_cpu_us_per_command"] >= 0
     assert saved["real_line_9600_7E2"]["round_trip_ms"] == pytest.approx(4 * 11 / 9600 * 1000)
-    assert result["targets"]["pty"].keys() == {"p99_at_most_1ms", "at_least_5000_per_second"}
+    peer = saved["tcp_pre_hardening"]
+    if "ratio_to_pre_hardening" in saved:  # git history at hand: the old server really ran
+        assert peer["count"] == 300 and peer["commands_per_second"] > 0
+        assert saved["ratio_to_pre_hardening"]["commands_per_second"] > 0
+    else:
+        assert peer["source"] == "quoted (no git)"
+    assert result["targets"].keys() == {"tcp_at_least_15000_per_second", "tcp_p99_at_most_0.3ms"}
 
 
 def test_a_gif_plays_at_its_frame_rate(tmp_path):

@@ -127,11 +127,15 @@ class Server:
         if device.owes_time():
             return 0.0  # a ~WAIT to run off
         due = None
+        limit = self.output_limit
         for endpoint in self.endpoints.values():
             connection = endpoint.connection
-            if connection.runnable() and not self._backed_up(endpoint):
-                return 0.0  # commands to run now
-            if connection.pending or connection.waiting:
+            if connection.after is None:  # (not in a ~WAIT)
+                if connection.inbox and connection.queued + len(endpoint.outgoing) < limit:
+                    return 0.0  # commands to run now, and room for their replies
+                if connection.pending:
+                    due = _earliest(due, device.next_due(connection))
+            else:
                 due = _earliest(due, device.next_due(connection))
         for connection in self.orphans:
             if connection.runnable():
@@ -174,14 +178,14 @@ class Server:
             self._turn = (self._turn + 1) % len(order)
             order = order[self._turn:] + order[:self._turn]
         for endpoint in order:
-            connection = endpoint.connection
+            connection, outgoing = endpoint.connection, endpoint.outgoing
             if (connection.inbox or connection.waiting) and not self._backed_up(endpoint):
-                self._run(connection, self.output_limit - len(endpoint.outgoing))
+                self._run(connection, self.output_limit - len(outgoing))
             if connection.pending:
-                endpoint.outgoing += device.ready(connection)
-            if endpoint.outgoing:
+                outgoing += device.ready(connection)
+            if outgoing:
                 self._flush(endpoint)
-            if self._finished(endpoint):
+            if endpoint.transport.finished_sending and self._finished(endpoint):
                 self._drop(endpoint)
                 continue
             self._watch(endpoint)
@@ -260,10 +264,11 @@ class Server:
 
     def _watch(self, endpoint: Endpoint) -> None:
         """Watch for reads only while the client's input and output are under their limits."""
-        connection = endpoint.connection
-        may_read = (len(connection.inbox) < INBOX_LIMIT and not self._backed_up(endpoint)
+        connection, outgoing = endpoint.connection, endpoint.outgoing
+        may_read = (len(connection.inbox) < INBOX_LIMIT
+                    and connection.queued + len(outgoing) < self.output_limit  # not backed up
                     and not endpoint.transport.finished_sending)
-        events = (READ if may_read else 0) | (WRITE if endpoint.outgoing else 0)
+        events = (READ if may_read else 0) | (WRITE if outgoing else 0)
         if events == endpoint.events:
             return  # a syscall only when it changes
         if not events:
