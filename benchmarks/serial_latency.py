@@ -1,6 +1,7 @@
 """Round trip of `A?` over TCP to `rhino-gym serve --mode fast`, beside the server before its hardening, in one run.
 
-Each server is a process of its own on loopback, as a student's would be; the
+Each server is a process of its own on loopback, as a student's would be
+(`serve --mode fast --tcp 0`: TCP only, no pty), the current one and the peer; the
 client is a plain socket (TCP_NODELAY, as the server sets on its side) that
 writes `A?` CR and reads the one reply byte, one command at a time. Figures
 per server: commands per second sent back to back, p50, p99 and max of the
@@ -17,8 +18,8 @@ the figure measured before the hardening is quoted instead.
 
 The servers are measured in turn, `--repeats` times; each figure is the median
 over the repeats and the ratio is the median of the ratios within a repeat;
-the load average is recorded beside them. A pyserial client on the current
-server's pty is measured once for reference. The real Mark III line at 9600
+the load average is recorded beside them. A pyserial client on a current
+server's pty (`serve --mode fast --pty`) is measured once after, for reference. The real Mark III line at 9600
 baud, 7 data bits, even parity and 2 stop bits takes 11 bits a character, so
 `A?` CR and its reply byte occupy it for 4 x 11 / 9600 s = 4.58 ms.
 
@@ -73,8 +74,8 @@ def start(command: list[str]) -> tuple[subprocess.Popen, str | None, int]:
     return process, pty, port
 
 
-def start_current() -> tuple[subprocess.Popen, str | None, int]:
-    return start([sys.executable, "-m", "rhino_gym.cli", "serve", "--mode", "fast", "--pty",
+def start_current(*lines: str) -> tuple[subprocess.Popen, str | None, int]:
+    return start([sys.executable, "-m", "rhino_gym.cli", "serve", "--mode", "fast", *lines,
                   "--tcp", "0", "--quiet"])
 
 
@@ -180,13 +181,14 @@ def run(count: int = 20_000, out: Path = RESULTS, repeats: int = 5, peer: bool =
     load_before = os.getloadavg()
     runs: dict[str, list[dict]] = {name: [] for name in servers}
     try:
-        sockets = {name: connect(port) for name, (_, _, port) in servers.items()}
+        sockets = {name: connect(port) for name, (_, _, port) in servers.items()}  # TCP only
         for _ in range(repeats):
             for name, (process, _, _) in servers.items():
                 runs[name].append(measure_tcp(sockets[name], process.pid, count))
         for sock in sockets.values():
             sock.close()
-        _, pty, _ = servers["current"]
+        servers["pty"] = start_current("--pty")
+        _, pty, _ = servers["pty"]
         with serial.Serial(pty, 9600, bytesize=7, parity="E", stopbits=2, timeout=2) as port:
             pty_figures = round_trips(port.write, port.read, count)
     finally:

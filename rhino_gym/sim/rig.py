@@ -209,10 +209,11 @@ class Rig:
         """
         if seconds < 0:
             raise ValueError(f"cannot advance by negative time {seconds}")
-        periods = self.periods_due(seconds)
-        self._owed = max(0.0, self._owed + seconds - periods * self.servo_period)
+        owed = self._owed + seconds
+        periods = int(owed / self.servo_period + 1e-9)  # as periods_due(seconds)
+        self._owed = max(0.0, owed - periods * self.servo_period)
         if not periods:  # a serial line's command: its characters' time is carried over
-            return self.new_events()
+            return self.new_events() if self.controller.event_total != self._events_seen else []
         if not self.recording and each_period is None:
             self.servo.run(periods * self.substeps)  # one call: no per-period Python
         else:
