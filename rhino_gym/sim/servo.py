@@ -24,10 +24,15 @@ push simply overpowers the motor as before. Contacts with blocks or the
 table are not loads in this sense: against them the motors are stiff up to
 their torque, as before.
 
-Python runs once per servo period, not every substep: that is what lets the
-env run within 30% of bare stepSimulation (benchmarks/throughput.py). The
-period comes from the robot data file's `servo.rate`, the same for an env, the
-serial line and the grader (rhino_gym.sim.rig).
+Python runs once per servo period, not every substep, and then as one
+generated function (servo_kernels.period_kernel: the joints read, counts,
+switches, the controller's bookkeeping, the speeds), the periods of one call
+in one loop with the state in locals: what keeps the env near bare
+stepSimulation of the same motion (benchmarks/throughput.py). Under a load
+the period is split in two (the deflection needs the joints as sensed).
+tests/test_fast_paths.py holds every path to a plain-formula servo, bit for
+bit. The period comes from the robot data file's `servo.rate`, the same for an
+env, the serial line and the grader (rhino_gym.sim.rig).
 """
 from __future__ import annotations
 

@@ -3,9 +3,14 @@
 The servo runs 60 times a sim second in every env and behind the serial line,
 so its Python is the env's main overhead beside the physics. Loops over
 motor tuples, closures and list building cost more than the arithmetic; a
-function written out once per robot, with its numbers inlined and the
-coupling's zeros skipped, does the same work in about half the time. The
-source is built from numbers of the (validated) robot file only.
+function written out once per robot, with its numbers inlined, the
+coupling's zeros skipped and each motor angle named once, does the same work
+in a fraction of the time. period_kernel does a whole period in one call
+(after the physics' substeps the interpreter runs cold, so fewer calls and
+objects count for more than the operations). Each expression is the plain
+formula's, term for term in the same order, so the results are identical
+(tests/test_fast_paths.py). The source is built from numbers of the
+(validated) robot file only.
 """
 from __future__ import annotations
 
