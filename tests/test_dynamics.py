@@ -195,6 +195,7 @@ def test_prismatic_joint_units_are_metres():
 
 # --- RK4 ----------------------------------------------------------------------------------
 
+@pytest.mark.slow  # a long integration; test_rk4_is_fourth_order stays in the fast tier
 def test_rk4_conserves_the_energy_of_the_unforced_frictionless_arm(arm):
     """Bound asserted: |E(t) - E(0)| < 1e-6 of the largest kinetic energy over 5 s at
     dt = 1e-3 s (RK4 with the Newton-Euler forward dynamics; measured 1.7e-8)."""

@@ -70,9 +70,10 @@ def test_a_wrong_submission_scores_less_and_is_told_why(tmp_path, tail, lost, ne
         assert tests[name].score == tests[name].max_score, (name, tests[name].output)
 
 
-def test_the_uncalibrated_camera_misses_on_every_seed(tmp_path):
+@pytest.mark.parametrize("seeds", seed_sweep(6))
+def test_the_uncalibrated_camera_misses_on_every_seed(tmp_path, seeds):
     module = load_submission(with_tail(tmp_path, "image_nominal_camera.tail.py"))
-    for seed in range(6):
+    for seed in seeds:
         where = by_name(checker.check(module, seed))[checker.WHERE]
         assert where.score <= 0.25 * where.max_score, (seed, where.output)
 

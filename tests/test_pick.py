@@ -315,9 +315,10 @@ def test_pick_reference_scores_full_marks_on_50_seeds(seeds):
 
 
 @pytest.mark.parametrize("tail,test,needle", [
-    ("pick_releases_high.tail.py", checker.DROPS, "fell"),
-    ("pick_drops_from_1_5_cm.tail.py", checker.DROPS, "fell"),
-    ("pick_no_speed_variation.tail.py", checker.SLOW, "Approach the pick and place points slowly"),
+    pytest.param("pick_releases_high.tail.py", checker.DROPS, "fell", marks=pytest.mark.slow),
+    pytest.param("pick_drops_from_1_5_cm.tail.py", checker.DROPS, "fell", marks=pytest.mark.slow),
+    pytest.param("pick_no_speed_variation.tail.py", checker.SLOW,
+                 "Approach the pick and place points slowly", marks=pytest.mark.slow),
     ("pick_hits_chute.tail.py", checker.COLLISIONS, "chute"),
 ])
 def test_wrong_pick_programs_score_less_and_are_told_why(tmp_path, tail, test, needle):

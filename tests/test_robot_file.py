@@ -23,6 +23,7 @@ def test_shipped_robot_file_holds_the_books_numbers(robot):
                                        [0, 1, 1, 1, 0], [0, 0, 0, 0, 1]]
 
 
+@pytest.mark.slow  # a 41^3 grid of arm poses, every direction
 def test_motor_speeds_keep_the_tool_tip_under_25_cm_per_s(robot):
     """Every motor at full speed in every combination of directions, over a grid of the motor
     angles within the limits (base and roll angles do not change the speed): never over 25 cm/s,

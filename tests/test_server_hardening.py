@@ -103,7 +103,7 @@ def fuzz_lines(count: int, seed: int) -> list[bytes]:
     return out
 
 
-@pytest.mark.parametrize("transport", ["pty", "tcp"])
+@pytest.mark.parametrize("transport", ["pty", pytest.param("tcp", marks=pytest.mark.slow)])
 def test_random_environment_commands_and_bytes_never_stop_the_server(served, tmp_path, transport):
     pictures = tmp_path / "pictures"
     (pictures / "sub").mkdir(parents=True)
