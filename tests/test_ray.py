@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow  # make test-all runs it alone in .venv-ray
 ray = pytest.importorskip("ray")
 pytest.importorskip("ray.rllib")
 

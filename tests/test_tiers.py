@@ -6,6 +6,7 @@ real collection with the fast target's expression holds no slow test.
 """
 from __future__ import annotations
 
+import ast
 import json
 import re
 import shlex
@@ -87,6 +88,15 @@ def test_the_full_target_runs_everything_and_the_fast_tier_in_the_ray_venv():
     assert not [a for a in calls[0][1] if a.startswith("tests")]  # the whole suite
     assert calls[2][1][-1] == "tests/test_ray.py"
     assert all("--durations=15" in c for _, c in calls)
+
+
+def test_the_ray_test_is_left_to_its_own_run():
+    """Collections here skip tests/test_ray.py (no ray in .venv), so its mark is read from the
+    source: without it the Ray venv's fast-tier call would train RLlib too."""
+    path = REPO / "tests" / "test_ray.py"
+    marks = [ast.unparse(node.value) for node in ast.parse(path.read_text()).body
+             if isinstance(node, ast.Assign) and ast.unparse(node.targets[0]) == "pytestmark"]
+    assert marks == ["pytest.mark.slow"]
 
 
 def test_ci_runs_the_full_tier_and_the_readme_names_both():
