@@ -180,6 +180,7 @@ def test_ppo_on_a_state_env_trains_loads_and_evaluates(tmp_path):
     assert again["mean_length"] == 30.0
 
 
+@pytest.mark.slow
 def test_grasp_trains_on_a_discrete_choice_of_controller_strings(tmp_path):
     """Grasp's YAML wraps the text env in CommandChoice: the model's action is Discrete(4)
     and evaluation rebuilds the same wrapper from the saved env_kwargs."""
@@ -193,6 +194,7 @@ def test_grasp_trains_on_a_discrete_choice_of_controller_strings(tmp_path):
         make_env("RhinoGym/Grasp-v0", {"command_choice": ["A+5", "A\x00"]})
 
 
+@pytest.mark.slow
 def test_tqc_is_an_option(tmp_path):
     pytest.importorskip("sb3_contrib")
     result = train(GOAL_ENV, "tqc", timesteps=100, out_dir=tmp_path, eval_episodes=1,
@@ -283,6 +285,7 @@ def test_baselines_plan_pairs_each_env_with_its_peer_at_the_same_budget():
                                                         ("PandaPickAndPlace-v3", 5000)]
 
 
+@pytest.mark.slow
 def test_baselines_run_trains_a_pair_in_two_processes_and_reports(tmp_path, capsys):
     pytest.importorskip("panda_gym")
     run = load_script("run")
@@ -339,6 +342,7 @@ def _baseline_runs():
     return DEFAULT_RUNS
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("env_id,algo", _baseline_runs())
 def test_each_baselines_own_settings_train_save_load_and_evaluate(env_id, algo, tmp_path):
     """Every baseline run.py trains, with its own YAML entry (its env keywords, policy,

@@ -245,6 +245,7 @@ def test_picking_the_wrong_block_is_named(tmp_path):
     assert tests[checker.PICKED]["score"] == 0 and tests[checker.UNDISTURBED]["score"] == 0
 
 
+@pytest.mark.slow
 def test_never_releasing_loses_the_place_and_the_release(tmp_path):
     data, tests = graded(tmp_path, with_tail(tmp_path, "vpick_never_releases.tail.py"))
     assert data["score"] <= 5
@@ -253,6 +254,7 @@ def test_never_releasing_loses_the_place_and_the_release(tmp_path):
     assert placed["score"] == 0 and "not resting on the table" in placed["output"]
 
 
+@pytest.mark.slow
 def test_blocks_is_refused_while_grading(tmp_path):
     data, tests = graded(tmp_path, with_tail(tmp_path, "vpick_asks_blocks.tail.py"))
     assert "~BLOCKS answered: ~ERR not allowed while grading: ~BLOCKS" in data["output"]
