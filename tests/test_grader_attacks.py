@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from rhino_gym.grading.grader import grade
+from rhino_gym.grading import sandbox
 from rhino_gym.grading.sandbox import namespaces_available, processes_of
 from rhino_gym.serial import SimDevice
 
@@ -213,21 +214,32 @@ def test_a_submission_cannot_kill_the_grader_or_reach_the_network(tmp_path):
     assert f"killed {os.getpid()}" not in feedback
 
 
-def test_nothing_of_a_sandbox_is_left_running(tmp_path):
+@pytest.fixture
+def claimed_uids(monkeypatch) -> list[int]:
+    """The sandbox uids this test's own grading claimed: other tests (another xdist worker,
+    another grader on the machine) may hold live sandboxes of their own at the same time."""
+    claimed: list[int] = []
+    claim = sandbox.claim_uid
+
+    def recording_claim():
+        uid, path = claim()
+        claimed.append(uid)
+        return uid, path
+
+    monkeypatch.setattr(sandbox, "claim_uid", recording_claim)
+    return claimed
+
+
+def leftovers_of(uids: list[int]) -> list[int]:
+    assert uids, "the grading claimed no sandbox uid: nothing was checked"
+    return [pid for uid in uids for pid in processes_of(uid)]
+
+
+def test_nothing_of_a_sandbox_is_left_running(tmp_path, claimed_uids):
     graded("grasp", HOSTILE / "fork_bomb.py", tmp_path, time_limit=10)
-    leftovers = [pid for pid in os.listdir("/proc") if pid.isdigit() and _uid(pid) >= 200_000]
-    assert leftovers == []
+    assert leftovers_of(claimed_uids) == []
     assert processes_of(-1) == []
 
-
-def _uid(pid: str) -> int:
-    try:
-        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-            if line.startswith("Uid:"):
-                return int(line.split()[1])
-    except OSError:
-        pass
-    return -1
 
 
 def test_all_of_a_submissions_processes_share_one_memory_budget(tmp_path, nothing_scores):
@@ -291,13 +303,14 @@ def test_two_polls_in_one_breath_are_no_detection(tmp_path, nothing_scores):
     assert data["score"] <= nothing_scores["grasp"]
 
 
-def test_answers_the_checker_cannot_use_score_nothing_and_leave_nothing(tmp_path, nothing_scores):
+def test_answers_the_checker_cannot_use_score_nothing_and_leave_nothing(tmp_path, nothing_scores,
+                                                                       claimed_uids):
     data, feedback = graded("invkin", HOSTILE / "invkin_answers_garbage.py", tmp_path)
     assert data["score"] <= nothing_scores["invkin"]
     assert (tmp_path / "results.json").stat().st_size < 100_000  # no megabyte of its answer
     visible = [t for t in data["tests"] if t["visibility"] != "hidden"]
     assert "Traceback" not in "".join(t["output"] for t in visible)  # the grader's stays hidden
-    assert not [pid for pid in os.listdir("/proc") if pid.isdigit() and _uid(pid) >= 200_000]
+    assert leftovers_of(claimed_uids) == []
 
 
 def test_a_report_made_without_moving_the_arm_earns_nothing(tmp_path, nothing_scores):
