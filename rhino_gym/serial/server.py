@@ -209,6 +209,8 @@ class Server:
         return endpoint.connection.queued + len(endpoint.outgoing) >= self.output_limit
 
     def _read(self, endpoint: Endpoint) -> None:
+        if len(endpoint.connection.inbox) >= INBOX_LIMIT:
+            return  # a knock's _has_gone read filled it since the last watch: hold, as _watch will
         data = endpoint.transport.read()
         if data is None:  # a TCP client's connection broke: the controller stays as it is
             self._gone(endpoint)
