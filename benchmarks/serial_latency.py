@@ -26,9 +26,15 @@ baud, 7 data bits, even parity and 2 stop bits takes 11 bits a character, so
 Targets: over TCP at least 15,000 commands per second with p99 at most 0.3 ms.
 The device alone (SimDevice in this process, no server, no socket) is measured first: no
 server can beat its commands per second on one core, so it shows what a machine allows.
+Beside the servers runs a floor: an echo server of a dozen lines, a process with one
+selector loop as the real server has (it serves a pty, a listener and many clients at
+once), answering each `A?` with one byte and doing nothing else. What it takes a round
+trip is what any Python server pays before it runs a command; the echo's and the device's
+costs added give the best a Python server over this device could reach.
 
     python benchmarks/serial_latency.py [--count 20000] [--repeats 5]
     python benchmarks/serial_latency.py --serve-peer DIR   (what the peer process runs)
+    python benchmarks/serial_latency.py --serve-echo       (what the floor process runs)
 """
 from __future__ import annotations
 
@@ -124,6 +130,27 @@ def serve_peer(folder: Path) -> None:
         device.close()
 
 
+def serve_echo() -> None:
+    """The floor: one byte back for every CR, from a selector loop on a TCP port, until
+    SIGTERM. Prints its port as the real server does."""
+    import selectors
+
+    listener = socket.create_server(("127.0.0.1", 0))
+    print(f"tcp: socket://127.0.0.1:{listener.getsockname()[1]}", flush=True)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
+    client, _ = listener.accept()
+    client.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+    client.setblocking(False)
+    selector = selectors.DefaultSelector()
+    selector.register(client, selectors.EVENT_READ)
+    while True:
+        for _key, _mask in selector.select():
+            data = client.recv(4096)
+            if not data:
+                return
+            client.send(b"0" * data.count(b"\r"))
+
+
 def cpu_seconds(pid: int) -> float:
     """User + system CPU time of a process so far."""
     fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
@@ -211,6 +238,7 @@ def run(count: int = 20_000, out: Path = RESULTS, repeats: int = 5, peer: bool =
     servers = {"current": start_current()}
     if folder is not None:
         servers["pre_hardening"] = start([sys.executable, __file__, "--serve-peer", str(folder)])
+    servers["echo_floor"] = start([sys.executable, __file__, "--serve-echo"])
     load_before = os.getloadavg()
     runs: dict[str, list[dict]] = {name: [] for name in servers}
     try:
@@ -251,6 +279,13 @@ def run(count: int = 20_000, out: Path = RESULTS, repeats: int = 5, peer: bool =
             for key in ("commands_per_second", "p50_ms", "p99_ms", "server_cpu_us_per_command")}
     else:
         result["tcp_pre_hardening"] = {**MEASURED_BEFORE_HARDENING, "source": "quoted (no git)"}
+    echo = medians(runs["echo_floor"])
+    echo["source"] = "serve_echo(): a selector loop that answers one byte a CR, no device"
+    result["tcp_echo_floor"] = echo
+    floor_us = 1e6 / echo["commands_per_second"] + 1e6 / device_alone["commands_per_second"]
+    result["best_python_server_over_this_device"] = {
+        "round_trip_us": floor_us, "commands_per_second": 1e6 / floor_us,
+        "how": "the echo floor's round trip plus the device alone's time a command"}
     result["targets"] = {"tcp_at_least_15000_per_second": tcp["commands_per_second"] >= 15_000,
                          "tcp_p99_at_most_0.3ms": tcp["p99_ms"] <= 0.3}
     report(result)
@@ -263,6 +298,7 @@ def report(result: dict) -> None:
     print(f"{'A? round trip':30}{'commands/s':>12}{'p50 ms':>9}{'p99 ms':>9}{'server CPU us':>15}")
     rows = [("tcp, current server", result["tcp"]),
             ("tcp, pre-hardening server", result["tcp_pre_hardening"]),
+            ("tcp, echo floor (no device)", result["tcp_echo_floor"]),
             ("pty (pyserial), current", result["pty_pyserial"])]
     for name, f in rows:
         cpu = f.get("server_cpu_us_per_command")
@@ -272,6 +308,9 @@ def report(result: dict) -> None:
     if alone:
         print(f"{'device alone (no server)':30}{alone['commands_per_second']:12.0f}"
               f"{'':18}{alone['cpu_us_per_command']:15.1f}")
+    best = result["best_python_server_over_this_device"]
+    print(f"{'echo floor + device alone':30}{best['commands_per_second']:12.0f}"
+          f"{best['round_trip_us'] / 1e3:9.3f}")
     line = result["real_line_9600_7E2"]
     print(f"{'real line 9600 7E2':30}{line['commands_per_second']:12.0f}"
           f"{line['round_trip_ms']:9.3f}{line['round_trip_ms']:9.3f}")
@@ -290,7 +329,11 @@ def main(argv: list[str] | None = None) -> dict | None:
     parser.add_argument("--no-peer", action="store_true", help="leave the pre-hardening server out")
     parser.add_argument("--out", type=Path, default=RESULTS)
     parser.add_argument("--serve-peer", type=Path, metavar="DIR", help=argparse.SUPPRESS)
+    parser.add_argument("--serve-echo", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.serve_echo:
+        serve_echo()
+        return None
     if args.serve_peer:
         serve_peer(args.serve_peer)
         return None

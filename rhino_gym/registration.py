@@ -65,7 +65,12 @@ SETUPS = {
     "RhinoGym/PickGoal-v0": Setup("RhinoGym/Pick-v0", 600, {**_GOAL, "reward_type": "sparse"}),
     "RhinoGym/ThreadGoal-v0": Setup("RhinoGym/Thread-v0", 150, {**_GOAL, "reward_type": "sparse"}),
     "RhinoGym/RateGoal-v0": Setup("RhinoGym/Rate-v0", 75, {**_GOAL, "reward_type": "sparse"}),
-    "RhinoGym/VPickGoal-v0": Setup("RhinoGym/VPick-v0", 150, {**_GOAL, "reward_type": "sparse"}),
+    # The named block's offset from the tip and its misalignment with the fingers shown
+    # (block_positions, grip_yaw): the expert closes across the block's narrow side, and a
+    # clone without the block's yaw could not (0 of 20 seeds).
+    "RhinoGym/VPickGoal-v0": Setup("RhinoGym/VPick-v0", 150, {**_GOAL, "reward_type": "sparse",
+                                                           "block_positions": True,
+                                                           "grip_yaw": True}),
     # The state Dict scaled to [-1, 1], with the action the setup's name says.
     "RhinoGym/HomeCounts-v0": Setup("RhinoGym/Home-v0", 1200, {**_STATE, "action_mode": "counts"}),
     # 0.4 s steps: an error counter may hold one period's travel, and F's deflection under

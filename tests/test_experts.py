@@ -63,25 +63,34 @@ def test_an_expert_drives_a_wrapped_env_as_a_data_collector_would(make_env):
 
 
 def test_the_thread_expert_follows_the_planned_route_with_a_way_back_out(make_env):
-    """Its legs are Board.route's (the route each board was drawn to keep clear), each
-    opening's line back out to its standoff added but the last's."""
-    from rhino_gym.experts.thread import THREAD_SPEED, TRANSIT_SPEED, plan
+    """The legs it drives, read from the state at every step, are Board.route's (the route
+    each board was drawn to keep clear) in order, each opening's line back out to its
+    standoff between them."""
+    from rhino_gym.experts.motion import joint_angles
+    from rhino_gym.experts.thread import THREAD_SPEED, leg_now
 
-    env = make_env("RhinoGym/ThreadGoal-v0")
-    env.reset(seed=7)
+    env, expert = make_env("RhinoGym/ThreadGoal-v0"), expert_for("RhinoGym/ThreadGoal-v0")
+    observation, _ = env.reset(seed=7)
     unwrapped = env.unwrapped
     board = unwrapped.judge.board
     route = board.route(unwrapped.robot)
-    legs = plan(route[0].start, route[0].pitch0, board.openings)
-    assert len(legs) == 3 * len(board.openings) - 1
-    forward = [leg for leg in legs if leg.speed == TRANSIT_SPEED or leg.opening is not None]
-    assert len(forward) == len(route)
+    legs, done = [], False
+    while not done:
+        q = joint_angles(env)
+        leg = leg_now(unwrapped.judge, unwrapped.robot, unwrapped.rig.world.tool_pose()[:3, 3],
+                      float(q[1] + q[2] + q[3]))
+        if not legs or not (np.allclose(leg.start, legs[-1].start) and np.allclose(leg.end, legs[-1].end)):
+            legs.append(leg)
+        observation, _, terminated, truncated, info = env.step(expert(observation, env))
+        done = terminated or truncated
+    assert info["is_success"]
+    back = [leg for leg in legs if leg.speed == THREAD_SPEED and leg.opening is None]
+    forward = [leg for leg in legs if all(leg is not b for b in back)]
+    assert len(forward) == len(route) and len(legs) == 3 * len(board.openings) - 1
     for leg, planned in zip(forward, route):
         np.testing.assert_allclose(leg.start, planned.start)
         np.testing.assert_allclose(leg.end, planned.end)
         assert (leg.pitch0, leg.pitch1, leg.opening) == (planned.pitch0, planned.pitch1, planned.through)
-    back = [leg for leg in legs if all(leg is not f for f in forward)]
-    assert all(leg.speed == THREAD_SPEED and leg.opening is None for leg in back)
     for k, leg in enumerate(back):
         np.testing.assert_allclose(leg.start, board.openings[k].deep())
         np.testing.assert_allclose(leg.end, board.openings[k].standoff())
@@ -94,3 +103,39 @@ def test_the_thread_expert_threads_each_opening_in_order_touching_nothing(make_e
     assert success and tracker.complete and not tracker.touches and tracker.problem is None
     assert len(tracker.threaded) == 3 and tracker.threaded == sorted(tracker.threaded)
     assert len(actions) < 150  # done before the setup's horizon truncates
+
+
+@pytest.mark.parametrize("env_id", ["RhinoGym/VPickGoal-v0", "RhinoGym/ThreadGoal-v0"])
+def test_an_expert_keeps_no_memory_so_a_dagger_labeller_can_trust_it(make_env, env_id):
+    """The action is a function of the state now: a fresh expert asked at any step of an
+    episode answers as the one that drove it there (a phase kept in the expert would not)."""
+    env, driver = make_env(env_id), expert_for(env_id)
+    observation, _ = env.reset(seed=7)
+    asked = 0
+    for step in range(120):
+        action = driver(observation, env)
+        if step % 5 == 0:
+            np.testing.assert_array_equal(expert_for(env_id)(observation, env), action)
+            asked += 1
+        observation, _, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            break
+    assert info["is_success"] and asked >= 8
+
+
+def test_vpick_goal_shows_the_fingers_misalignment_with_the_named_block(make_env):
+    """grip_yaw's (cos k d, sin k d) in the observation: what the expert turns the tool by."""
+    env = make_env("RhinoGym/VPickGoal-v0")
+    observation, _ = env.reset(seed=7)
+    view = env.unwrapped.view
+    assert view.grip_yaw and view.block_positions
+    free = view.goal_free_features()
+    misalignment = view.grip_misalignment()
+    assert np.isclose(np.hypot(*misalignment), 1.0)
+    np.testing.assert_allclose(observation["observation"][-2:], misalignment, atol=1e-6)
+    assert free[-2:] == [view.feature_space().shape[0] - 2, view.feature_space().shape[0] - 1]
+    expert = expert_for("RhinoGym/VPickGoal-v0")
+    for _ in range(25):  # over the block, the closing line turned across it
+        observation, *_ = env.step(expert(observation, env))
+    cos_turn, sin_turn = view.grip_misalignment()
+    assert cos_turn > np.cos(np.radians(3.0 * 4)) and abs(sin_turn) < 0.25

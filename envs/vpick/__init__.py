@@ -31,7 +31,10 @@ bytes. The Dict's `task` entry is `Box(-200, 200, (8,))`: which block is
 named (one-hot: bar, cube, small), the target (x, y) and the tool tip
 (x, y, z), cm; with `block_positions=True` it is `(14,)`, adding the named
 block's centre minus the tool tip and the goal point minus the block's
-centre (ground truth a vision program does without).
+centre (ground truth a vision program does without); `grip_yaw=True` adds
+two more, (cos k d, sin k d): d the turn from the fingers' closing line to
+across the named block, k its symmetry order (2 for the bar, 4 for a square
+block), so (1, 0) is a closing line the block can be gripped along.
 
 `obs_mode="goal"`: `observation` (the normalized state in one vector, less
 the features that depend on the desired goal),
@@ -72,7 +75,8 @@ steps (60 s).
 ## Arguments
 `reward_type` ("dense" or "sparse"), `block` ("bar", "cube", "small", or
 None to draw it from the seed), `camera_jitter` (True: move the camera per
-seed; False: the workcell file's camera), `block_positions` (False); and
+seed; False: the workcell file's camera), `block_positions` (False),
+`grip_yaw` (False); and
 RhinoEnv's `obs_mode`, `action_mode`, `render_mode`, `control_period`,
 `robot`, `workcell` (default "vision": any workcell with blocks named bar,
 cube and small; the marks are added to it).
@@ -87,6 +91,10 @@ cube and small; the marks are added to it).
 * v0 (unreleased): the goal learning setup (`RhinoGym/VPickGoal-v0`) shows its goal points in
   decimetres (`goal_unit=10.0`) instead of over the arm's reach; rewards and
   success unchanged.
+* v0 (unreleased): `grip_yaw` added; `RhinoGym/VPickGoal-v0` shows `block_positions`
+  and `grip_yaw` in its observation (the offset and the misalignment its expert turns
+  the tool by: without the block's yaw a clone could not close across it, 0 of 20
+  seeds). Rewards and success unchanged.
 """
 from __future__ import annotations
 
@@ -97,7 +105,7 @@ from rhino_gym.envs.vpick.episode import (ANGLE, ARM_STRIP, CLEARANCE, RADIUS, R
                                           TARGET_MOVE, Episode, draw_episode)
 from rhino_gym.envs.vpick.jitter import LIFT, MISS, SHIFT, TILT, TURN, nominal_miss
 from rhino_gym.envs.vpick.judge import (CLEAR, DISTURBED, PLACE_TOLERANCE, RESTING, UPRIGHT,
-                                        VPickJudge, tilt_degrees)
+                                        VPickJudge, block_yaw, tilt_degrees)
 from rhino_gym.envs.vpick.view import VPickView
 from rhino_gym.envs.vpick.watch import DROP_PERIODS, LIFTED, InAirDropWatch
 from rhino_gym.envs.vpick.workcell import (DESCRIPTIONS, MARK_COLOUR, MARK_MASS, MARK_SIZE, MARKS,
@@ -121,7 +129,7 @@ class VPickEnv(RhinoEnv):
 
 
 __all__ = ["VPickEnv", "VPickJudge", "VPickView", "InAirDropWatch", "Episode", "draw_episode", "nominal_miss",
-           "tilt_degrees", "vpick_workcell", "is_mark", "PICKABLE", "DESCRIPTIONS", "MARK_SIZE",
+           "tilt_degrees", "block_yaw", "vpick_workcell", "is_mark", "PICKABLE", "DESCRIPTIONS", "MARK_SIZE",
            "MARKS", "MARK_COLOUR", "MARK_MASS", "RADIUS", "ANGLE", "CLEARANCE", "ARM_STRIP",
            "TARGET_MOVE", "REACH_HEIGHTS", "SHIFT", "LIFT", "TILT", "TURN", "MISS",
            "PLACE_TOLERANCE", "UPRIGHT", "RESTING", "DISTURBED", "CLEAR", "LIFTED", "DROP_PERIODS"]

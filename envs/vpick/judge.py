@@ -20,6 +20,12 @@ DISTURBED = 1.0  # cm another block or a mark may move
 CLEAR = 2.0  # cm of the tool tip above the named block's top
 
 
+def block_yaw(quaternion) -> float:
+    """rad: a block's x axis in the table's plane (quaternion x, y, z, w)."""
+    x, y, z, w = quaternion
+    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
 def tilt_degrees(quaternion: np.ndarray, size: tuple[float, float, float]) -> float:
     """How far a block is from lying as it was laid: the angle from the vertical of the nearest
     of its axes that has the same face across it as its own z axis (any axis of a cube, so a

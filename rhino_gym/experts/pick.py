@@ -18,13 +18,17 @@ import numpy as np
 
 from rhino_gym.experts.base import Expert
 from rhino_gym.experts.motion import closing_yaw, pitch_for, tool_down_action, wrap
-from rhino_gym.experts.vpick import CLOSURE_STILL, EASE_EVERY, NEAR, NEAR_YAW, STEADY, arc_step
+from rhino_gym.experts.vpick import NEAR, NEAR_YAW, arc_step
 
 GRIP_DEPTH = 0.65  # cm: the tool tip below the block's centre when gripping
 NU = 4.0  # cm from the pick point back along the approach: the lift-off point
 SAFE_ABOVE = 4.0  # cm over the top of the highest target while crossing
 PLACE_LIFT = 0.2  # cm: the block's centre over its target's when let go
 OPEN_STEPS = 6
+STEADY = 2  # steps the closure must stay put (within CLOSURE_STILL) for a grip
+CLOSURE_STILL = 0.01  # cm
+EASE_EVERY = 8  # control periods between one-count easings of the grip while carrying: a
+#                move on A clears its stall, so the motor never reaches its thermal limit
 LOWER_STEPS = 12  # control periods of lowering at most: a block on the table goes no lower
 UP = np.array([0.0, 0.0, 1.0])
 

@@ -1,5 +1,12 @@
 """Thread's expert: the judge's planned route, leg after leg, each a straight line of the tool tip.
 
+Which leg it is on follows from the state now, not from a memory of the legs
+done (so a DAgger labeller may ask it anywhere): with the rod still in the
+opening last threaded (`tracker.next`, which the observation's progress shows),
+back out along its axis; on the next opening's axis at or past its standoff
+point, the tool along the axis, in; anywhere else, the transit from the last
+standoff point (or the start) to the next one.
+
 The route is the one every seed's board was drawn to keep comfortable and
 1 cm clear of every frame (rhino_gym.envs.thread.route: Board.route): from the
 start to the first opening's standoff point (the rod's tip STANDOFF cm before
@@ -30,12 +37,16 @@ from rhino_gym.envs.thread.geometry import Opening
 from rhino_gym.envs.tool_action import APPROACH_RATE, TOOL_AXES, TOOL_SPEED
 from rhino_gym.experts.base import Expert
 from rhino_gym.experts.motion import joint_angles
+from rhino_gym.kinematics import tool_pose
 
 TRANSIT_SPEED = 8.0  # cm/s of the tip between standoff points
 THREAD_SPEED = 5.0  # cm/s along an opening's axis, in and out
 PITCH_SHARE = 0.8  # of APPROACH_RATE, the most the carrot's pitch asks
 NEAR = 0.1  # cm: a leg's end reached
-NEAR_PITCH = 0.01  # rad: the pitch at a leg's end reached
+ON_AXIS = 0.3  # cm off the next opening's axis, at or past its standoff point: threading in
+ON_PITCH = 0.05  # rad of the tool's pitch from the axis's, threading in
+BACKED_OUT = 2.0  # cm along the last opening's axis from its standoff: backed out enough
+IN_CHANNEL = 0.6  # cm off its axis: the rod still in the opening (the hole's clearance)
 
 
 @dataclass(frozen=True)
@@ -67,41 +78,17 @@ class Line:
         return float((point - self.start) @ (self.end - self.start)) / self.length
 
 
-def plan(start: np.ndarray, pitch: float, openings: tuple[Opening, ...]) -> list[Line]:
-    """Board.route's legs, each opening's way back out added (the last opening's left out:
-    the episode ends once it is threaded)."""
-    legs, here = [], np.asarray(start, float)
-    for k, opening in enumerate(openings):
-        standoff, deep = opening.standoff(), opening.deep()
-        legs.append(Line(here, standoff, pitch, opening.pitch, TRANSIT_SPEED))
-        legs.append(Line(standoff, deep, opening.pitch, opening.pitch, THREAD_SPEED, k))
-        if k + 1 < len(openings):
-            legs.append(Line(deep, standoff, opening.pitch, opening.pitch, THREAD_SPEED))
-        here, pitch = standoff, opening.pitch
-    return legs
-
-
 class ThreadExpert(Expert):
-    """Follows `plan`'s legs in order; at the last leg's end it holds still."""
-
-    def __init__(self) -> None:
-        self.reset()
-
-    def reset(self) -> None:
-        self.legs: list[Line] | None = None
-        self.leg = 0
+    """Follows the leg the state says it is on; once every opening is threaded it holds still."""
 
     def act(self, env: gymnasium.Env) -> np.ndarray:
         unwrapped = env.unwrapped
         judge, robot, period = unwrapped.judge, unwrapped.robot, unwrapped.control_period
-        tip = unwrapped.rig.world.tool_pose()[:3, 3]
+        pose = unwrapped.rig.world.tool_pose()
+        tip = pose[:3, 3]
         q = joint_angles(env)
         pitch = float(q[1] + q[2] + q[3])
-        if self.legs is None:
-            self.legs = plan(tip, pitch, judge.board.openings)
-        while self.leg < len(self.legs) - 1 and self._done(self.legs[self.leg], tip, pitch):
-            self.leg += 1
-        line = self.legs[self.leg]
+        line = leg_now(judge, robot, tip, pitch)
         turn = abs(line.pitch1 - line.pitch0)
         step = line.speed * period
         if turn > 0:  # the pitch turns with the distance: no faster than it may turn
@@ -114,11 +101,36 @@ class ThreadExpert(Expert):
         # forward (q1' from the tip's velocity about the base axis), so the roll stays put.
         x, y = tip[:2]
         base_rate = (x * full[1] - y * full[0]) * TOOL_SPEED / (x * x + y * y)
-        approach = unwrapped.rig.world.tool_pose()[:3, 2]
-        full[4] = (base_rate * approach[2] + (robot.q_home[4] - q[4]) / period) / APPROACH_RATE
+        full[4] = (base_rate * pose[2, 2] + (robot.q_home[4] - q[4]) / period) / APPROACH_RATE
         full = np.clip(full, -1.0, 1.0)
         return full[[TOOL_AXES.index(a) for a in unwrapped._tool.axes]].astype(np.float32)
 
-    @staticmethod
-    def _done(line: Line, tip: np.ndarray, pitch: float) -> bool:
-        return bool(np.linalg.norm(line.end - tip) <= NEAR and abs(line.pitch1 - pitch) <= NEAR_PITCH)
+
+def on_axis(opening: Opening, tip: np.ndarray) -> tuple[float, float]:
+    """(cm along the opening's axis from its standoff point, cm off the axis) of the tool tip."""
+    standoff, axis = opening.standoff(), opening.a
+    along = float((tip - standoff) @ axis)
+    return along, float(np.linalg.norm(tip - standoff - along * axis))
+
+
+def leg_now(judge, robot, tip: np.ndarray, pitch: float) -> Line:
+    """The leg of Board.route the tool tip is on, from the tip and the progress alone."""
+    openings, n = judge.board.openings, judge.tracker.next
+    if n > 0:
+        last = openings[n - 1]
+        along, off = on_axis(last, tip)
+        if along > BACKED_OUT and off < IN_CHANNEL:  # the rod still in it: back out
+            return Line(last.deep(), last.standoff(), last.pitch, last.pitch, THREAD_SPEED)
+    if n >= len(openings):
+        return Line(tip, tip, pitch, pitch, THREAD_SPEED)  # done: hold still
+    opening = openings[n]
+    along, off = on_axis(opening, tip)
+    if along >= -NEAR and off <= ON_AXIS and abs(pitch - opening.pitch) <= ON_PITCH:
+        return Line(opening.standoff(), opening.deep(), opening.pitch, opening.pitch,
+                    THREAD_SPEED, n)
+    if n == 0:
+        start = judge.board.start
+        here, here_pitch = tool_pose(start, robot)[:3, 3], float(start[1] + start[2] + start[3])
+    else:
+        here, here_pitch = openings[n - 1].standoff(), openings[n - 1].pitch
+    return Line(here, opening.standoff(), here_pitch, opening.pitch, TRANSIT_SPEED)

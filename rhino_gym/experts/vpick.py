@@ -1,11 +1,24 @@
-"""VPick's expert: over the named block, down, close, up; over the target, down, open, up.
+"""VPick's expert: a function of what the goal observation holds, so a clone can copy it.
 
-It reads the named block's true pose and the target from the judge (what a
-vision program finds in the picture, and what obs_mode="goal" shows anyway)
+It reads the named block's true pose and the target from the judge (what
+`VPickGoal-v0`'s observation shows: the block's centre, its misalignment with
+the fingers (`grip_yaw`), the gripper's closure and channel A's stall flag)
 and acts through the tool action: rhino_gym.experts.motion's proportional
-steps toward each waypoint, the tool pointing down, the fingers closing across
-the block's narrow side; the gripper axis closes until both fingers touch and
-the closure stops changing, and opens as far again.
+steps, the tool pointing down, the fingers closing across the block's narrow
+side. It keeps no memory: what to do next follows from where the block and
+the fingers are now (DAgger's labeller must answer in any state the learner
+reaches, and a phase kept in the expert would answer for a state it is not in):
+
+* the block on the target and resting: open the fingers, then rise clear;
+* the block between the fingers with the closure at its width (held): up,
+  around the base on arcs to over the target, down, the block's centre
+  carried there; a stall on A (the fingers squeezing) is eased by one count,
+  so the motor never reaches its thermal limit;
+* otherwise: over the block, the closing line turned across it, the fingers
+  open; down to it; close.
+
+Version 0 of this expert was a phase machine with counters (50 of 50 seeds
+too); its clones failed every seed, its phase being nowhere in the observation.
 """
 from __future__ import annotations
 
@@ -14,6 +27,8 @@ import math
 import gymnasium
 import numpy as np
 
+from rhino_gym.controller import CHANNELS
+from rhino_gym.envs.vpick import block_yaw
 from rhino_gym.experts.base import Expert
 from rhino_gym.experts.motion import closing_yaw, tool_down_action, wrap
 
@@ -22,19 +37,20 @@ GRASP_Z = 0.5  # cm: the finger tips over the table when closing
 PLACE_LIFT = 0.3  # cm: the block's bottom over the table when let go
 NEAR = 0.25  # cm: a waypoint reached
 NEAR_YAW = math.radians(2.0)
-STEADY = 2  # steps the closure must stay put (within CLOSURE_STILL) for a grip
-CLOSURE_STILL = 0.01  # cm
-OPEN_STEPS = 6  # control periods of opening
-EASE_EVERY = 8  # control periods between one-count easings of the grip while carrying: a
-#                move on A clears its stall, so the motor never reaches its thermal limit
+OVER = 0.4  # cm of the tip from over the block's centre: close enough to go down
+AROUND = 0.6  # cm of the tip from over the block's centre, low: the fingers either side
+LOW = 0.6  # cm over the grasp height: low enough to close (the target is the grasp height,
+#           so a clone that stops short of it still closes, the fingers around the block)
+ALIGNED = math.radians(3.0)  # of the closing line from across the block: close enough
+OPEN = 0.05  # cm of closure: the fingers open
+HELD_BAND = (-0.02, 0.2)  # cm of closure about the block's width: the fingers on it
+RELEASE_LOW = 0.6  # cm of the block's bottom over the table: low enough to let go
+PLACED = 0.5  # cm of the block's centre from the target: there
+FUNNEL = 4.0  # cm of height over the grasp (or place) height a cm of miss asks for
+TURN_CM = 20.0  # cm of miss a radian of the closing line's misalignment counts as
 TURN_STEP = 0.1  # rad of base turn a waypoint ahead while crossing (arcs, not chords)
 MIN_RADIUS = 18.0  # cm from the base axis while crossing: a chord passes near the base
-
-
-def block_yaw(quaternion: np.ndarray) -> float:
-    """rad: the block's x axis in the table's plane (quaternion x, y, z, w)."""
-    x, y, z, w = quaternion
-    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+A = CHANNELS.index("A")
 
 
 def arc_step(tip: np.ndarray, goal: np.ndarray) -> np.ndarray:
@@ -52,67 +68,47 @@ def arc_step(tip: np.ndarray, goal: np.ndarray) -> np.ndarray:
 
 
 class VPickExpert(Expert):
-    """A phase machine over waypoints; each step one tool action toward the current one."""
-
-    def __init__(self) -> None:
-        self.reset()
-
-    def reset(self) -> None:
-        self.phase, self.count, self.last_closure, self.yaw = "over", 0, None, None
+    """Markov in what the observation holds: no phase, no counters."""
 
     def act(self, env: gymnasium.Env) -> np.ndarray:
         unwrapped = env.unwrapped
         judge, world = unwrapped.judge, unwrapped.rig.world
         state = judge.named_state()
         tip = world.tool_pose()[:3, 3]
-        if self.yaw is None:  # close across the narrow side: along the block's y axis
-            sx, sy, _ = state.size
-            self.symmetry = math.pi / 2 if abs(sx - sy) < 1e-6 else math.pi
-            self.yaw = block_yaw(state.orientation) + math.pi / 2
-        bx, by = state.position[:2]
-        tx, ty = judge.goal[:2]
-        held = all(world.fingers_touching(judge.block))
-        if self.phase in ("across", "lower") and held:  # carry the block's centre there
-            tx, ty = np.array([tx, ty]) + tip[:2] - state.position[:2]
-        if self.phase == "across":
-            ax, ay = arc_step(tip, np.array([tx, ty]))
-        height = state.size[2]
-        waypoints = {
-            "over": (bx, by, SAFE_Z), "down": (bx, by, GRASP_Z), "close": (bx, by, GRASP_Z),
-            "up": (bx, by, SAFE_Z), "across": (ax, ay, SAFE_Z) if self.phase == "across" else None,
-            "lower": (tx, ty, GRASP_Z + PLACE_LIFT), "open": (tx, ty, GRASP_Z + PLACE_LIFT),
-            "leave": (tx, ty, height + 3.0), "done": (tx, ty, height + 3.0),
-        }
-        target = np.array(waypoints[self.phase])
-        reached = np.linalg.norm(target - tip) <= NEAR
-        gripper = 0.0
-        if self.phase == "over" and reached and abs(wrap(self.yaw - closing_yaw(env), self.symmetry)) <= NEAR_YAW:
-            self.phase = "down"
-        elif self.phase == "down" and reached:
-            self.phase = "close"
-        if self.phase == "close":
-            closure = world.finger_closure()
-            steady = self.last_closure is not None and abs(closure - self.last_closure) <= CLOSURE_STILL
-            self.count = self.count + 1 if steady and all(world.fingers_touching(judge.block)) else 0
-            self.last_closure = closure
-            gripper = 1.0
-            if self.count >= STEADY:
-                self.phase, self.count, gripper = "up", 0, 0.0
-        elif self.phase == "up" and tip[2] >= SAFE_Z - NEAR:
-            self.phase = "across"
-        elif self.phase == "across" and reached and math.hypot(tx - tip[0], ty - tip[1]) <= NEAR:
-            self.phase = "lower"
-        elif self.phase == "lower" and reached:
-            self.phase, self.count = "open", 0
-        if self.phase == "open":
-            gripper = -1.0
-            self.count += 1
-            if self.count > OPEN_STEPS:
-                self.phase, gripper = "leave", 0.0
-        elif self.phase == "leave" and reached:
-            self.phase = "done"
-        if self.phase in ("up", "across", "lower"):
-            self.count += 1
-            if self.count % EASE_EVERY == 0:
-                gripper = -1.0 / unwrapped._tool.gripper_counts  # one count open
-        return tool_down_action(env, target, self.yaw, gripper, self.symmetry)
+        width, height = state.size[1], state.size[2]  # the fingers close across y
+        symmetry = math.pi / 2 if abs(state.size[0] - width) < 1e-6 else math.pi
+        yaw = block_yaw(state.orientation) + math.pi / 2  # the closing line it wants
+        centre, goal = np.asarray(state.position, float), judge.goal
+        closure, grip = world.finger_closure(), unwrapped.robot.gripper.open_half_gap - width / 2
+        between = (math.hypot(*(centre[:2] - tip[:2])) <= 1.0
+                   and 0.0 < centre[2] - tip[2] < height)
+        held = between and grip + HELD_BAND[0] <= closure <= grip + HELD_BAND[1]
+        to_goal = math.hypot(*(centre[:2] - goal[:2]))
+        gripper, want_yaw = 0.0, yaw
+        if to_goal <= PLACED and centre[2] - height / 2 <= RELEASE_LOW:  # there: let go, rise
+            if closure > OPEN and between:
+                target, gripper, want_yaw = tip.copy(), -1.0, None
+            else:
+                target, want_yaw = np.array([*tip[:2], height + 3.0]), None
+        elif held:  # carry the block's centre to the target: up, across, down as it nears
+            place = goal[:2] + tip[:2] - centre[:2]
+            low = GRASP_Z + PLACE_LIFT
+            z = low + min(SAFE_Z - low, FUNNEL * max(0.0, to_goal - NEAR))
+            # across only as high as it has risen (nothing dragged over the table)
+            share = min(1.0, max(0.0, (tip[2] - low) / (SAFE_Z - low - 1.0)))
+            across = place if to_goal <= 3.0 else arc_step(tip, place)
+            target = np.array([*(tip[:2] + share * (across - tip[:2])), z])
+            if unwrapped.rig.controller.stalled()[A]:
+                gripper = -1.0 / unwrapped._tool.gripper_counts  # one count: clears A's stall
+        else:  # to the block: down a funnel over it as the tip nears and the line turns across
+            off = math.hypot(*(centre[:2] - tip[:2]))
+            turn = abs(wrap(yaw - closing_yaw(env), symmetry))
+            miss = max(0.0, off - OVER) + max(0.0, turn - ALIGNED) * TURN_CM
+            z = GRASP_Z + min(SAFE_Z - GRASP_Z, FUNNEL * miss)
+            target = np.array([*centre[:2], z])
+            around = off <= AROUND and tip[2] <= GRASP_Z + LOW  # the fingers either side of it
+            if closure > grip + HELD_BAND[1] or (closure > OPEN and not around):
+                gripper = -1.0  # open: closed on nothing, or partly closed away from it
+            elif around and miss == 0.0:
+                gripper = 1.0  # down and over it, turned across it: close
+        return tool_down_action(env, target, want_yaw, gripper, symmetry)
