@@ -63,7 +63,10 @@ SETUPS = {
     # 600 steps (120 s, the lab's own time): the expert needs 75-100 steps a block, and
     # 300 steps (60 s) left some seeds' third block unplaced.
     "RhinoGym/PickGoal-v0": Setup("RhinoGym/Pick-v0", 600, {**_GOAL, "reward_type": "sparse"}),
-    "RhinoGym/ThreadGoal-v0": Setup("RhinoGym/Thread-v0", 150, {**_GOAL, "reward_type": "sparse"}),
+    # The route's leg ends around the tool tip shown (route_guidance): a clone given only the
+    # frames' poses did not learn the route's geometry from 500 episodes (0 of 20 seeds).
+    "RhinoGym/ThreadGoal-v0": Setup("RhinoGym/Thread-v0", 150, {**_GOAL, "reward_type": "sparse",
+                                                             "route_guidance": True}),
     "RhinoGym/RateGoal-v0": Setup("RhinoGym/Rate-v0", 75, {**_GOAL, "reward_type": "sparse"}),
     # The named block's offset from the tip and its misalignment with the fingers shown
     # (block_positions, grip_yaw): the expert closes across the block's narrow side, and a

@@ -139,3 +139,29 @@ def test_vpick_goal_shows_the_fingers_misalignment_with_the_named_block(make_env
         observation, *_ = env.step(expert(observation, env))
     cos_turn, sin_turn = view.grip_misalignment()
     assert cos_turn > np.cos(np.radians(3.0 * 4)) and abs(sin_turn) < 0.25
+
+
+def test_thread_goal_shows_the_route_legs_ends_around_the_tip(make_env):
+    """route_guidance: the next standoff point and the last one (the start's before the first),
+    minus the tool tip, with their axes and pitches; what the expert's legs run between."""
+    env = make_env("RhinoGym/ThreadGoal-v0")
+    observation, _ = env.reset(seed=7)
+    unwrapped = env.unwrapped
+    view, board = unwrapped.view, unwrapped.judge.board
+    tip = unwrapped.rig.world.tool_pose()[:3, 3]
+    guidance = view.guidance()
+    np.testing.assert_allclose(guidance[:3], board.openings[0].standoff() - tip, atol=1e-9)
+    np.testing.assert_allclose(guidance[3:6], board.openings[0].a)
+    np.testing.assert_allclose(guidance[7:10], 0.0, atol=1e-4)  # the start is where the tip is
+    np.testing.assert_allclose(guidance[10:13], 0.0)  # no axis behind the start
+    np.testing.assert_allclose(observation["observation"][-14:] * view.feature_scale()[-14:],
+                               guidance, rtol=1e-5, atol=1e-4)
+    expert, done = expert_for("RhinoGym/ThreadGoal-v0"), False
+    while unwrapped.judge.tracker.next < 1 and not done:
+        observation, _, terminated, truncated, _ = env.step(expert(observation, env))
+        done = terminated or truncated
+    tip = unwrapped.rig.world.tool_pose()[:3, 3]
+    guidance = view.guidance()
+    np.testing.assert_allclose(guidance[:3], board.openings[1].standoff() - tip, atol=1e-9)
+    np.testing.assert_allclose(guidance[7:10], board.openings[0].standoff() - tip, atol=1e-9)
+    np.testing.assert_allclose(guidance[10:13], board.openings[0].a)

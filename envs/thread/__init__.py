@@ -37,7 +37,10 @@ a tool-tip velocity (docs/envs.md).
 the rod's tip, the rod's axis, the rod tip's distance from the next opening's
 axis and how far it is short of `DEPTH` cm past that opening's plane (both 0
 once all are threaded), the fraction threaded, and 1 once anything touched a
-frame.
+frame; with `route_guidance=True` 14 more: the route's leg ends around the
+tool tip (the next opening's standoff point minus the tip, its axis and
+pitch; the last threaded opening's, or the start's, the same way), a
+function of the frames' poses and the progress.
 
 `obs_mode="goal"`: `observation` (the normalized state in one vector, less
 the features that depend on the desired goal),
@@ -69,7 +72,8 @@ order, or on going through one against its axis. Truncated after 1200 steps
 (60 s).
 
 ## Arguments
-`openings` (1 to 4, default 3), `reward_type`; and RhinoEnv's arguments.
+`openings` (1 to 4, default 3), `reward_type`, `route_guidance` (False); and
+RhinoEnv's arguments.
 
 ## Version History
 * v0: initial release; `obs_mode="goal"` and `normalize=True` added, and counts
@@ -82,6 +86,9 @@ order, or on going through one against its axis. Truncated after 1200 steps
 * v0 (unreleased): the goal learning setup (`RhinoGym/ThreadGoal-v0`) shows its goal points in
   decimetres (`goal_unit=10.0`) instead of over the arm's reach; rewards and
   success unchanged.
+* v0 (unreleased): `route_guidance` added, and `RhinoGym/ThreadGoal-v0` shows it (a
+  clone given the frames' poses alone did not learn the route's geometry from 500
+  expert episodes: 0 of 20 fresh seeds). Rewards and success unchanged.
 """
 from __future__ import annotations
 
