@@ -19,7 +19,7 @@ from gymnasium import spaces
 
 from rhino_gym.controller import split_commands
 
-__all__ = ["CommandChoice", "GRASP_COMMANDS"]
+__all__ = ["CommandChoice", "GRASP_COMMANDS", "SwitchEdges", "EDGE_SCALE"]
 
 GRASP_COMMANDS = ("", "A+5", "A-5", "AX")  # wait, close, open, stop the gripper
 
@@ -63,3 +63,79 @@ def grasp_choice(**kwargs) -> CommandChoice:
     from rhino_gym.envs.grasp import GraspEnv
 
     return CommandChoice(GraspEnv(**kwargs), GRASP_COMMANDS)
+
+
+EDGE_SCALE = 32.0  # counts: an edge's offset from the motor reads as counts / 32 (clipped to 1)
+
+
+class SwitchEdges(gymnasium.ObservationWrapper):
+    """Adds `edges` to a state Dict: what a homing program remembers of the limit switches.
+
+    HOME hides where home is; the switches show it only while a motor is inside its
+    window, so a policy that sees one step at a time cannot find the window's centre.
+    This wrapper keeps, from the observations alone (the encoder counts and the switch
+    bits), for each arm motor: whether its switch has closed this episode, and the
+    upper and lower edges of its window once seen (halfway between the last count that
+    read closed and the first that read open, moving up or down), as offsets from the
+    motor now. Five numbers a motor: entered, upper seen, upper - now, lower seen,
+    lower - now (counts / EDGE_SCALE).
+    """
+
+    def __init__(self, env: gymnasium.Env) -> None:
+        super().__init__(env)
+        from rhino_gym.controller import CHANNELS
+        from rhino_gym.envs.observation import encoder_scales
+
+        unwrapped = env.unwrapped
+        if getattr(unwrapped, "obs_mode", None) != "state":
+            raise ValueError("SwitchEdges reads the state Dict: make the env with obs_mode='state'")
+        self._channels = [CHANNELS.index(m.channel) for m in unwrapped.robot.motors]
+        scales = encoder_scales(unwrapped.rig) if unwrapped.normalize else np.ones(len(CHANNELS))
+        self._scales = np.asarray(scales, float)[self._channels]
+        n = len(self._channels)
+        self.observation_space = spaces.Dict({**env.observation_space.spaces,
+                                              "edges": spaces.Box(-1.0, 1.0, (5 * n,), np.float32)})
+        self._forget()
+
+    def _forget(self) -> None:
+        n = len(self._channels)
+        self._entered = np.zeros(n, bool)
+        self._upper: list[float | None] = [None] * n
+        self._lower: list[float | None] = [None] * n
+        self._last: tuple[np.ndarray, np.ndarray] | None = None
+
+    def reset(self, **kwargs):
+        self._forget()
+        return super().reset(**kwargs)
+
+    def counts(self, observation) -> np.ndarray:
+        """The arm motors' encoder counts since reset, from an observation."""
+        return np.asarray(observation["encoder"], float)[self._channels] * self._scales
+
+    def observation(self, observation):
+        position = self.counts(observation)
+        closed = np.asarray(observation["switches"])[self._channels] < 0.5  # 0: closed
+        if self._last is not None:
+            was, was_closed = self._last
+            for k in np.flatnonzero(was_closed & ~closed):  # just left the window
+                edge = (was[k] + position[k]) / 2
+                if position[k] > was[k]:
+                    self._upper[k] = edge
+                elif position[k] < was[k]:
+                    self._lower[k] = edge
+        self._entered |= closed
+        self._last = (position, closed)
+        edges = []
+        for k, now in enumerate(position):
+            edges.append(float(self._entered[k]))
+            for edge in (self._upper[k], self._lower[k]):
+                edges += [0.0, 0.0] if edge is None else \
+                    [1.0, float(np.clip((edge - now) / EDGE_SCALE, -1.0, 1.0))]
+        return {**observation, "edges": np.asarray(edges, np.float32)}
+
+
+def home_edges(**kwargs) -> SwitchEdges:
+    """RhinoGym/HomeCounts-v0: Home-v0 (keywords as given) with the switch edges remembered."""
+    from rhino_gym.envs.home import HomeEnv
+
+    return SwitchEdges(HomeEnv(**kwargs))

@@ -75,7 +75,10 @@ SETUPS = {
                                                            "block_positions": True,
                                                            "grip_yaw": True}),
     # The state Dict scaled to [-1, 1], with the action the setup's name says.
-    "RhinoGym/HomeCounts-v0": Setup("RhinoGym/Home-v0", 1200, {**_STATE, "action_mode": "counts"}),
+    # With the switch edges remembered (SwitchEdges): a policy shown one step at a time
+    # cannot find a window's centre (its clone: 0 of 20 seeds).
+    "RhinoGym/HomeCounts-v0": Setup("RhinoGym/Home-v0", 1200, {**_STATE, "action_mode": "counts"},
+                                    "rhino_gym.envs.wrappers:home_edges"),
     # 0.4 s steps: an error counter may hold one period's travel, and F's deflection under
     # the push (up to 21 counts) is more than 0.05 s (3) or 0.2 s (12) of it: no tool action
     # could bring the tip back. 12 steps: the lab's 5 s less one 0.2 s.

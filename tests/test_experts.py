@@ -105,21 +105,21 @@ def test_the_thread_expert_threads_each_opening_in_order_touching_nothing(make_e
     assert len(actions) < 150  # done before the setup's horizon truncates
 
 
-@pytest.mark.parametrize("env_id", ["RhinoGym/VPickGoal-v0", "RhinoGym/ThreadGoal-v0"])
+@pytest.mark.parametrize("env_id", ["RhinoGym/VPickGoal-v0", "RhinoGym/ThreadGoal-v0",
+                                    "RhinoGym/HomeCounts-v0"])
 def test_an_expert_keeps_no_memory_so_a_dagger_labeller_can_trust_it(make_env, env_id):
     """The action is a function of the state now: a fresh expert asked at any step of an
     episode answers as the one that drove it there (a phase kept in the expert would not)."""
     env, driver = make_env(env_id), expert_for(env_id)
     observation, _ = env.reset(seed=7)
-    asked = 0
-    for step in range(120):
+    asked, done, step = 0, False, 0
+    while not done:
         action = driver(observation, env)
         if step % 5 == 0:
             np.testing.assert_array_equal(expert_for(env_id)(observation, env), action)
             asked += 1
         observation, _, terminated, truncated, info = env.step(action)
-        if terminated or truncated:
-            break
+        done, step = terminated or truncated, step + 1
     assert info["is_success"] and asked >= 8
 
 
@@ -165,3 +165,39 @@ def test_thread_goal_shows_the_route_legs_ends_around_the_tip(make_env):
     np.testing.assert_allclose(guidance[:3], board.openings[1].standoff() - tip, atol=1e-9)
     np.testing.assert_allclose(guidance[7:10], board.openings[0].standoff() - tip, atol=1e-9)
     np.testing.assert_allclose(guidance[10:13], board.openings[0].a)
+
+
+def test_switch_edges_remember_each_window_from_the_observations_alone(make_env):
+    """Along the Home expert's episode the memory fills in: each switch closes, its upper
+    edge is seen, then (unless home is met first, scanning down) its lower edge; halfway
+    between the two is hard home (the judge's truth) within the scan's count."""
+    from rhino_gym.envs.wrappers import EDGE_SCALE
+
+    env, expert = make_env("RhinoGym/HomeCounts-v0"), expert_for("RhinoGym/HomeCounts-v0")
+    observation, _ = env.reset(seed=3)
+    np.testing.assert_array_equal(observation["edges"], 0.0)  # nothing seen yet
+    both, done = {}, False
+    while not done:
+        memory = observation["edges"].reshape(-1, 5)
+        for k in np.flatnonzero(memory[:, 1] * memory[:, 3]):  # both edges: home is known
+            if k not in both:
+                middle = (memory[k, 2] + memory[k, 4]) / 2 * EDGE_SCALE  # counts from now
+                both[k] = (middle, env.unwrapped.judge.home_offsets()[k])
+        observation, _, terminated, truncated, info = env.step(expert(observation, env))
+        done = terminated or truncated
+    memory = observation["edges"].reshape(-1, 5)
+    assert info["is_success"] and memory[:, 0].all() and memory[:, 1].all()
+    assert len(both) >= 3, memory
+    for k, (middle, offset) in both.items():
+        assert abs(middle + offset) <= 1.5, (k, middle, offset)  # the motor is -offset from home
+
+
+def test_switch_edges_and_the_home_expert_refuse_what_they_cannot_read(make_env):
+    from rhino_gym.envs.wrappers import SwitchEdges
+
+    with pytest.raises(ValueError, match="obs_mode='state'"):
+        SwitchEdges(make_env("RhinoGym/Home-v0"))
+    bare = make_env("RhinoGym/Home-v0", obs_mode="state", normalize=True, action_mode="counts")
+    observation, _ = bare.reset(seed=0)
+    with pytest.raises(ValueError, match="SwitchEdges memory"):
+        expert_for("RhinoGym/HomeCounts-v0")(observation, bare)

@@ -17,7 +17,12 @@ def twins(make_env, env_id: str, seed: int, **kwargs):
 
 def test_home_pays_a_step_toward_home_and_nothing_for_standing_still(make_env):
     toward, still = twins(make_env, "RhinoGym/HomeCounts-v0", seed=2)
-    action = expert_for("RhinoGym/HomeCounts-v0")(None, toward)
+    unwrapped = toward.unwrapped  # each arm motor a full step toward home, from the judge's truth
+    from rhino_gym.envs.base import COUNTS_CHANNELS
+
+    action = np.zeros(len(COUNTS_CHANNELS), np.float32)
+    for motor, offset in zip(unwrapped.robot.motors, unwrapped.judge.home_offsets()):
+        action[COUNTS_CHANNELS.index(motor.channel)] = -np.sign(offset)
     assert np.abs(action).max() > 0.5  # a real move
     moved = toward.step(action)[1]
     stood = still.step(np.zeros(6, np.float32))[1]
