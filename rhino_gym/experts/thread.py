@@ -43,10 +43,12 @@ TRANSIT_SPEED = 8.0  # cm/s of the tip between standoff points
 THREAD_SPEED = 5.0  # cm/s along an opening's axis, in and out
 PITCH_SHARE = 0.8  # of APPROACH_RATE, the most the carrot's pitch asks
 NEAR = 0.1  # cm: a leg's end reached
-ON_AXIS = 0.3  # cm off the next opening's axis, at or past its standoff point: threading in
-ON_PITCH = 0.05  # rad of the tool's pitch from the axis's, threading in
+# The legs' captures are wide: a leg's carrot corrects the offset from its line, so a tip
+# pushed off the line (a clone's error) is brought back to it, not sent on another leg.
+ON_AXIS = 2.0  # cm off the next opening's axis, at or past its standoff point: threading in
+ON_PITCH = 0.15  # rad of the tool's pitch from the axis's, threading in
 BACKED_OUT = 2.0  # cm along the last opening's axis from its standoff: backed out enough
-IN_CHANNEL = 0.6  # cm off its axis: the rod still in the opening (the hole's clearance)
+IN_CHANNEL = 2.0  # cm off its axis, past that: still on the way back out
 
 
 @dataclass(frozen=True)
