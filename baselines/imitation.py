@@ -46,13 +46,28 @@ def row(meta: dict) -> dict:
 
 
 def table(rows: list[dict]) -> str:
-    lines = ["| setup | method | labelled steps | wall | success (20 fresh seeds) | return |",
-             "|---|---|---:|---:|---:|---:|"]
+    """One line a setup: its seeds' successes side by side, their mean and spread."""
+    import statistics
+
+    lines = ["| setup | method | seeds | labelled steps | wall a seed | success a seed (20 fresh seeds each) | mean ± sd | return |",
+             "|---|---|---:|---:|---:|---|---:|---:|"]
+    by_setup: dict[str, list[dict]] = {}
     for r in rows:
-        kept = "" if r["chosen_round"] == r["dagger_rounds"] else f", round {r['chosen_round']}'s kept"
-        lines.append(f"| `{r['env_id']}` | BC + {r['dagger_rounds']} DAgger rounds (seed "
-                     f"{r['seed']}{kept}) | {r['labelled_steps']:,} | {r['wall_seconds'] / 60:.0f} min | "
-                     f"{r['success_rate']:.0%} | {r['mean_return']:.2f} ± {r['std_return']:.2f} |")
+        by_setup.setdefault(r["env_id"], []).append(r)
+    for env_id, group in by_setup.items():
+        group = sorted(group, key=lambda r: r["seed"])
+        rates = [r["success_rate"] for r in group]
+        spread = statistics.pstdev(rates) if len(rates) > 1 else 0.0
+        rounds = sorted({r["dagger_rounds"] for r in group})
+        demos = sorted({r["demo_episodes"] for r in group})
+        method = (f"BC ({'/'.join(map(str, demos))} demos) + "
+                  f"{'/'.join(map(str, rounds))} DAgger rounds")
+        steps = "/".join(f"{r['labelled_steps']:,}" for r in group)
+        wall = statistics.mean(r["wall_seconds"] for r in group) / 60
+        each = ", ".join(f"{rate:.0%}" for rate in rates)
+        ret = statistics.mean(r["mean_return"] for r in group)
+        lines.append(f"| `{env_id}` | {method} | {len(group)} | {steps} | {wall:.0f} min | {each} | "
+                     f"{statistics.mean(rates):.0%} ± {spread:.0%} | {ret:.2f} |")
     return "\n".join(lines)
 
 

@@ -161,3 +161,17 @@ def test_the_baselines_table_gathers_the_models_model_json(tmp_path, monkeypatch
     assert rows[0]["success_rate"] == made.evaluation["success_rate"]
     assert rows[0]["method"] == "bc" and rows[0]["labelled_steps"] == made.labelled_steps
     assert json.loads((tmp_path / "imitation.json").read_text()) == rows
+
+
+def test_the_baselines_table_puts_a_setups_seeds_on_one_line():
+    from conftest import module_of
+
+    imitation = module_of(Path(__file__).resolve().parents[1] / "baselines" / "imitation.py",
+                          "imitation")
+    row = {"env_id": REACH, "dagger_rounds": 4, "demo_episodes": 50, "labelled_steps": 2000,
+           "wall_seconds": 60.0, "mean_return": -15.0}
+    text = imitation.table([{**row, "seed": 1, "success_rate": 0.5},
+                            {**row, "seed": 0, "success_rate": 1.0, "mean_return": -17.0}])
+    line = text.splitlines()[2]
+    assert line.count(REACH) == 1 and "| 2 |" in line and "100%, 50%" in line
+    assert "75% ± 25%" in line and "-16.00" in line and len(text.splitlines()) == 3
