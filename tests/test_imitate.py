@@ -175,3 +175,19 @@ def test_the_baselines_table_puts_a_setups_seeds_on_one_line():
     line = text.splitlines()[2]
     assert line.count(REACH) == 1 and "| 2 |" in line and "100%, 50%" in line
     assert "75% ± 25%" in line and "-16.00" in line and len(text.splitlines()) == 3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id", sorted(__import__("rhino_gym.experts", fromlist=["EXPERTS"]).EXPERTS))
+def test_each_setups_bc_settings_train_save_load_and_evaluate(env_id, tmp_path):
+    """bc.yml's row for the setup (its network, batch, rate), the data cut to a few episodes:
+    the clone is saved, loads and evaluates to the figures the run recorded."""
+    short = {"demo_episodes": 2, "dagger_rounds": 1, "dagger_episodes": 1, "gradient_steps": 20}
+    settings = settings_for(env_id, short)
+    made = clone(env_id, seed=0, out_dir=tmp_path, eval_episodes=1, progress_bar=False,
+                 overrides=short)
+    meta = json.loads((tmp_path / "model.json").read_text())
+    assert meta["env_id"] == env_id and meta["settings"] == settings
+    again = evaluate(tmp_path, env_id, episodes=1)
+    assert again["success_rate"] == made.evaluation["success_rate"]
+    assert again["mean_return"] == pytest.approx(made.evaluation["mean_return"])

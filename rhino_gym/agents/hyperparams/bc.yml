@@ -35,3 +35,13 @@ RhinoGym/StiffTool-v0:
   dagger_rounds: 6
   dagger_episodes: 50
   gradient_steps: 4000
+
+# HomeCounts-v0 with its SwitchEdges memory and the observation-driven expert (search, scan,
+# centre): the defaults gave 15% (3 of 20; each failure one or two motors a few counts off);
+# 200 demonstrations, 6 rounds of 50 and a 512x512 network fitted 10,000 steps a round: 85%.
+RhinoGym/HomeCounts-v0:
+  demo_episodes: 200
+  dagger_rounds: 6
+  dagger_episodes: 50
+  gradient_steps: 10000
+  net_arch: [512, 512]
