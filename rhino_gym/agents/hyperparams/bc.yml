@@ -45,3 +45,15 @@ RhinoGym/HomeCounts-v0:
   dagger_episodes: 50
   gradient_steps: 10000
   net_arch: [512, 512]
+
+# VPickGoal-v0 with block_positions and grip_yaw and the Markov expert: the defaults gave 0%
+# (the clone closing and letting go at the wrong heights), 200 demonstrations and 6 rounds of
+# 50 5%; 1,000 demonstrations, 8 rounds of 100 and a 512x512 network fitted 10,000 steps a
+# round: 85% (the rounds' policies 21, 6, 21, 43, 41, 43, 46, 52 and 79 of 100 on training
+# seeds: still rising at the last).
+RhinoGym/VPickGoal-v0:
+  demo_episodes: 1000
+  dagger_rounds: 8
+  dagger_episodes: 100
+  gradient_steps: 10000
+  net_arch: [512, 512]
