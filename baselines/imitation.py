@@ -8,8 +8,9 @@ Each row is `rhino-gym train ID --algo bc --seed S` (rhino_gym.agents.imitate.cl
 hyperparams/bc.yml's settings): its model goes to out/train/<setup>_bc/seed<S>/ (not in
 git), its model.json holds the run's settings, rounds and evaluation, and
 `rhino-gym evaluate out/train/<setup>_bc/seed<S> ID` reproduces the success. This script
-gathers those model.json files into baselines/results/imitation.json and prints the table
-(`--report` only gathers, for runs made with `rhino-gym train`).
+gathers those model.json files into baselines/results/imitation.json, prints the table and
+puts it between baselines/README.md's imitation markers (`--report` only gathers, for runs
+made with `rhino-gym train`).
 """
 from __future__ import annotations
 
@@ -19,6 +20,8 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "imitation.json"
+README = HERE / "README.md"
+MARKERS = ("<!-- imitation:start -->", "<!-- imitation:end -->")
 MODELS = Path("out") / "train"
 
 
@@ -98,7 +101,17 @@ def main(argv: list[str] | None = None) -> list[dict]:
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(rows, indent=2) + "\n")
     print(table(rows))
+    if args.out == RESULTS:
+        write_readme(table(rows))
     return rows
+
+
+def write_readme(text: str, readme: Path = README) -> None:
+    """The table between baselines/README.md's imitation markers."""
+    page = readme.read_text()
+    head, rest = page.split(MARKERS[0], 1)
+    _, tail = rest.split(MARKERS[1], 1)
+    readme.write_text(f"{head}{MARKERS[0]}\n{text}\n{MARKERS[1]}{tail}")
 
 
 if __name__ == "__main__":

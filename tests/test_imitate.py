@@ -177,6 +177,18 @@ def test_the_baselines_table_puts_a_setups_seeds_on_one_line():
     assert "75% ± 25%" in line and "-16.00" in line and len(text.splitlines()) == 3
 
 
+def test_the_baselines_table_goes_between_the_readmes_markers_and_nothing_else_moves(tmp_path):
+    from conftest import module_of
+
+    imitation = module_of(Path(__file__).resolve().parents[1] / "baselines" / "imitation.py",
+                          "imitation")
+    start, end = imitation.MARKERS
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# before\n{start}\nold table\n{end}\nafter\n")
+    imitation.write_readme("| new | table |", readme)
+    assert readme.read_text() == f"# before\n{start}\n| new | table |\n{end}\nafter\n"
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("env_id", sorted(__import__("rhino_gym.experts", fromlist=["EXPERTS"]).EXPERTS))
 def test_each_setups_bc_settings_train_save_load_and_evaluate(env_id, tmp_path):
