@@ -57,8 +57,9 @@ def test_every_yaml_entry_parses_and_names_a_registered_env_it_can_make():
         assert isinstance(kwargs.get("policy_kwargs", {}), dict)
         if cfg.uses_her:
             assert cfg.algo in ("sac", "tqc")
-            if env_id.startswith("RhinoGym/"):
-                assert cfg.env_kwargs["obs_mode"] == "goal"
+            if env_id.startswith("RhinoGym/"):  # a setup id registers its keywords itself
+                made = {**gymnasium.spec(env_id).kwargs, **cfg.env_kwargs}
+                assert made["obs_mode"] == "goal", env_id
     for peer, ours in (("PandaReach-v3", "RhinoGym/Reach-v0"),
                        ("PandaPickAndPlace-v3", "RhinoGym/Pick-v0")):
         for algo in ("sac", "tqc"):  # side by side: the same algorithm and budget

@@ -57,3 +57,14 @@ RhinoGym/VPickGoal-v0:
   dagger_episodes: 100
   gradient_steps: 10000
   net_arch: [512, 512]
+
+# ThreadGoal-v0 with route_guidance and the state-driven expert: the defaults and Rate's
+# recipe gave 0%; 600 demonstrations, 6 rounds of 100 and a 512x512 network fitted 10,000
+# steps a round: 40% (the rounds' policies 2, 1, 31, 0, 0, 39 and 13 of 100 on training
+# seeds: one fit undoes the one before; under the 80% target).
+RhinoGym/ThreadGoal-v0:
+  demo_episodes: 600
+  dagger_rounds: 6
+  dagger_episodes: 100
+  gradient_steps: 10000
+  net_arch: [512, 512]
