@@ -18,13 +18,14 @@ import numpy as np
 
 from rhino_gym.experts.base import Expert
 from rhino_gym.experts.motion import closing_yaw, pitch_for, tool_down_action, wrap
-from rhino_gym.experts.vpick import NEAR, NEAR_YAW, arc_step
+from rhino_gym.experts.vpick import NEAR, arc_step
 
 GRIP_DEPTH = 0.65  # cm: the tool tip below the block's centre when gripping
 NU = 4.0  # cm from the pick point back along the approach: the lift-off point
 SAFE_ABOVE = 4.0  # cm over the top of the highest target while crossing
 PLACE_LIFT = 0.2  # cm: the block's centre over its target's when let go
 OPEN_STEPS = 6
+NEAR_YAW = math.radians(2.0)  # the closing line at its yaw
 STEADY = 2  # steps the closure must stay put (within CLOSURE_STILL) for a grip
 CLOSURE_STILL = 0.01  # cm
 EASE_EVERY = 8  # control periods between one-count easings of the grip while carrying: a

@@ -42,7 +42,7 @@ from rhino_gym.kinematics import tool_pose
 TRANSIT_SPEED = 8.0  # cm/s of the tip between standoff points
 THREAD_SPEED = 5.0  # cm/s along an opening's axis, in and out
 PITCH_SHARE = 0.8  # of APPROACH_RATE, the most the carrot's pitch asks
-NEAR = 0.1  # cm: a leg's end reached
+NEAR = 0.1  # cm short of a standoff point that counts as at it
 # The legs' captures are wide: a leg's carrot corrects the offset from its line, so a tip
 # pushed off the line (a clone's error) is brought back to it, not sent on another leg.
 ON_AXIS = 2.0  # cm off the next opening's axis, at or past its standoff point: threading in

@@ -36,7 +36,6 @@ SAFE_Z = 8.0  # cm of the tip over the table while moving across (over every blo
 GRASP_Z = 0.5  # cm: the finger tips over the table when closing
 PLACE_LIFT = 0.3  # cm: the block's bottom over the table when let go
 NEAR = 0.25  # cm: a waypoint reached
-NEAR_YAW = math.radians(2.0)
 OVER = 0.4  # cm of the tip from over the block's centre: close enough to go down
 AROUND = 0.6  # cm of the tip from over the block's centre, low: the fingers either side
 LOW = 0.6  # cm over the grasp height: low enough to close (the target is the grasp height,
