@@ -134,17 +134,23 @@ class Board:
     openings: tuple[Opening, ...]
     start: np.ndarray
 
+    def transit_start(self, k: int, robot: RobotSpec) -> tuple[np.ndarray, float]:
+        """(tool tip, pitch q2 + q3 + q4) where the transit to opening k starts: the start's
+        for the first, the last opening's standoff point and pitch after."""
+        if k == 0:
+            return tool_pose(self.start, robot)[:3, 3], float(self.start[1] + self.start[2] + self.start[3])
+        last = self.openings[k - 1]
+        return last.standoff(), last.pitch
+
     def route(self, robot: RobotSpec) -> list[Leg]:
         """The planned route: from the start to each opening's standoff, through it and back,
         on to the next's standoff (every leg a straight line of the tool tip)."""
-        home = tool_pose(self.start, robot)
-        here, pitch = home[:3, 3], float(self.start[1] + self.start[2] + self.start[3])
         legs = []
         for k, opening in enumerate(self.openings):
+            here, pitch = self.transit_start(k, robot)
             standoff = opening.standoff()
             legs.append(Leg(here, standoff, pitch, opening.pitch))
             legs.append(Leg(standoff, opening.deep(), opening.pitch, opening.pitch, k))
-            here, pitch = standoff, opening.pitch
         return legs
 
 

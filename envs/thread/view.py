@@ -9,7 +9,6 @@ from rhino_gym.envs.goal import REWARD_TYPES, length_scale
 from rhino_gym.envs.thread.geometry import DEPTH
 from rhino_gym.envs.thread.judge import ThreadJudge
 from rhino_gym.envs.view import AgentView
-from rhino_gym.kinematics import tool_pose
 
 GUIDANCE = 14  # route_guidance's features
 
@@ -37,13 +36,8 @@ class ThreadView(AgentView):
         openings, n = judge.board.openings, judge.tracker.next
         tip = self.rig.world.tool_pose()[:3, 3]
         ahead = openings[min(n, judge.count - 1)]
-        if n == 0:
-            start = judge.board.start
-            behind_point = tool_pose(start, self.rig.robot)[:3, 3]
-            behind_axis, behind_pitch = np.zeros(3), float(start[1] + start[2] + start[3])
-        else:
-            last = openings[n - 1]
-            behind_point, behind_axis, behind_pitch = last.standoff(), last.a, last.pitch
+        behind_point, behind_pitch = judge.board.transit_start(min(n, judge.count), self.rig.robot)
+        behind_axis = openings[n - 1].a if n else np.zeros(3)
         return np.array([*(ahead.standoff() - tip), *ahead.a, ahead.pitch,
                          *(behind_point - tip), *behind_axis, behind_pitch])
 

@@ -37,7 +37,6 @@ from rhino_gym.envs.thread.geometry import Opening
 from rhino_gym.envs.tool_action import APPROACH_RATE, TOOL_AXES, TOOL_SPEED
 from rhino_gym.experts.base import Expert
 from rhino_gym.experts.motion import joint_angles
-from rhino_gym.kinematics import tool_pose
 
 TRANSIT_SPEED = 8.0  # cm/s of the tip between standoff points
 THREAD_SPEED = 5.0  # cm/s along an opening's axis, in and out
@@ -130,9 +129,5 @@ def leg_now(judge, robot, tip: np.ndarray, pitch: float) -> Line:
     if along >= -NEAR and off <= ON_AXIS and abs(pitch - opening.pitch) <= ON_PITCH:
         return Line(opening.standoff(), opening.deep(), opening.pitch, opening.pitch,
                     THREAD_SPEED, n)
-    if n == 0:
-        start = judge.board.start
-        here, here_pitch = tool_pose(start, robot)[:3, 3], float(start[1] + start[2] + start[3])
-    else:
-        here, here_pitch = openings[n - 1].standoff(), openings[n - 1].pitch
+    here, here_pitch = judge.board.transit_start(n, robot)
     return Line(here, opening.standoff(), here_pitch, opening.pitch, TRANSIT_SPEED)
