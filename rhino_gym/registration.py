@@ -62,7 +62,11 @@ SETUPS = {
     "RhinoGym/ReachGoalDense-v0": Setup("RhinoGym/Reach-v0", 50, {**_REACH, "reward_type": "dense"}),
     # 600 steps (120 s, the lab's own time): the expert needs 75-100 steps a block, and
     # 300 steps (60 s) left some seeds' third block unplaced.
-    "RhinoGym/PickGoal-v0": Setup("RhinoGym/Pick-v0", 600, {**_GOAL, "reward_type": "sparse"}),
+    # The block the work is on shown (block_guidance: which, its offset from the tip, the turn
+    # to its target's yaw): the targets' yaws are no part of the goal's points, and a clone
+    # without them placed no block within the yaw tolerance (0 of 20 seeds).
+    "RhinoGym/PickGoal-v0": Setup("RhinoGym/Pick-v0", 600, {**_GOAL, "reward_type": "sparse",
+                                                         "block_guidance": True}),
     # The route's leg ends around the tool tip shown (route_guidance): a clone given only the
     # frames' poses did not learn the route's geometry from 500 episodes (0 of 20 seeds).
     "RhinoGym/ThreadGoal-v0": Setup("RhinoGym/Thread-v0", 150, {**_GOAL, "reward_type": "sparse",

@@ -106,7 +106,7 @@ def test_the_thread_expert_threads_each_opening_in_order_touching_nothing(make_e
 
 
 @pytest.mark.parametrize("env_id", ["RhinoGym/VPickGoal-v0", "RhinoGym/ThreadGoal-v0",
-                                    "RhinoGym/HomeCounts-v0"])
+                                    "RhinoGym/HomeCounts-v0", "RhinoGym/PickGoal-v0"])
 def test_an_expert_keeps_no_memory_so_a_dagger_labeller_can_trust_it(make_env, env_id):
     """The action is a function of the state now: a fresh expert asked at any step of an
     episode answers as the one that drove it there (a phase kept in the expert would not)."""
@@ -139,6 +139,37 @@ def test_vpick_goal_shows_the_fingers_misalignment_with_the_named_block(make_env
         observation, *_ = env.step(expert(observation, env))
     cos_turn, sin_turn = view.grip_misalignment()
     assert cos_turn > np.cos(np.radians(3.0 * 4)) and abs(sin_turn) < 0.25
+
+
+def test_pick_goal_shows_the_block_the_work_is_on_and_the_turn_to_its_target(make_env):
+    """block_guidance: which block (held, else the feeder's front one), its centre from the
+    tip, and (cos k d, sin k d) of the fingers' turn to its target's yaw; each block in turn,
+    the turn made before each is let go, none left at the end."""
+    env, expert = make_env("RhinoGym/PickGoal-v0"), expert_for("RhinoGym/PickGoal-v0")
+    observation, _ = env.reset(seed=2)
+    unwrapped = env.unwrapped
+    view, judge = unwrapped.view, unwrapped.judge
+    scale = view.feature_scale()[-9:]
+    assert view.block_guidance and view.goal_free_features()[-9:] == list(range(22, 31))
+    seen, turned, done = [], {}, False
+    while not done:
+        guidance = observation["observation"][-9:] * scale
+        k = int(np.argmax(guidance[:4]))
+        assert guidance[:4].sum() == 1.0 and k == judge.handled()
+        if not seen or seen[-1] != k:
+            seen.append(k)
+        if k < 3:
+            tip = unwrapped.rig.world.tool_pose()[:3, 3]
+            np.testing.assert_allclose(guidance[4:7], judge.centre(judge.blocks[k]) - tip,
+                                       rtol=1e-4, atol=1e-3)
+            if judge.held_block() is not None:
+                assert np.linalg.norm(guidance[4:7]) < 2.5  # the block is in the fingers
+                turned[k] = guidance[7]  # the cosine as it was carried: 1 once turned
+        observation, _, terminated, truncated, info = env.step(expert(observation, env))
+        done = terminated or truncated
+    assert info["is_success"] and seen == [0, 1, 2, 3]
+    assert all(cos_turn > np.cos(4 * np.radians(5.0)) for cos_turn in turned.values()), turned
+    np.testing.assert_allclose(observation["observation"][-5:] * scale[-5:], [0, 0, 0, 1, 0])
 
 
 def test_thread_goal_shows_the_route_legs_ends_around_the_tip(make_env):

@@ -55,6 +55,41 @@ def test_a_clone_acts_nearer_its_expert_than_an_unfitted_policy_and_evaluate_rep
     assert again["mean_return"] == pytest.approx(fitted.evaluation["mean_return"])
 
 
+@pytest.mark.slow
+def test_anneal_takes_each_fits_learning_rate_down_to_zero_and_the_clone_still_learns():
+    """anneal: a cosine from learning_rate to 0 within each fit (restarting every round); the
+    fit's error on all its labels falls as with the constant rate."""
+    import torch
+    from stable_baselines3 import PPO
+
+    from rhino_gym.agents.imitate import fit, standardiser
+
+    env = gymnasium.make(REACH)
+    demos = roll_out(env, expert_for(REACH), [11, 12, 13])
+    normalizer = standardiser(REACH, demos)
+    observations, actions = demos.take(np.arange(len(demos)))
+
+    def error(model) -> float:
+        predicted, _ = model.predict(normalizer.normalize_obs(observations), deterministic=True)
+        return float(np.square(predicted - actions).mean())
+
+    errors, rates = {}, {}
+    for anneal in (False, True):
+        torch.manual_seed(0)
+        model = PPO("MultiInputPolicy", env, seed=0, device="cpu")
+        before = error(model)
+        settings = settings_for(REACH, {"gradient_steps": 600, "anneal": anneal})
+        fit(model, normalizer, demos, settings, np.random.default_rng(0))
+        errors[anneal] = (before, error(model))
+        rates[anneal] = model.policy._bc_optimizer.param_groups[0]["lr"]
+    env.close()
+    assert rates[False] == settings["learning_rate"]
+    assert 0 < rates[True] < 1e-4 * settings["learning_rate"]
+    for before, after in errors.values():
+        assert after < 0.5 * before, errors
+    assert settings_for(REACH)["anneal"] is False  # the default: every row as it was measured
+
+
 def test_the_same_seed_clones_the_same_policy(tmp_path):
     runs = [clone(REACH, seed=2, out_dir=tmp_path / str(k), eval_episodes=2, progress_bar=False,
                   overrides={**TINY, "dagger_rounds": 0, "gradient_steps": 50})

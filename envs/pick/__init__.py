@@ -30,7 +30,12 @@ a tool-tip velocity (docs/envs.md).
 `obs_mode="state"`: the RhinoEnv Dict, whose `task` entry is
 `Box(-200, 200, (22,))`: the pick centre (3, cm), each target's centre and
 yaw (3 x 4: cm and rad), whether each target is filled (3), the tool tip (3,
-cm) and whether a block is held between both fingers (1).
+cm) and whether a block is held between both fingers (1). With
+`block_guidance=True` (the learning setup's), 9 more, `Box(-200, 200, (31,))`:
+the block the work is on as a one-hot of 4 (the one held, else the feeder's
+front one; the last: none left to place), its centre minus the tool tip (3,
+cm) and (cos k d, sin k d), d the turn from the fingers' closing line to the
+one its target wants, k the block's symmetry order (4 for a cube).
 
 `obs_mode="goal"`: `observation` (the normalized state in one vector, less
 the features that depend on the desired goal),
@@ -62,7 +67,10 @@ open to within 0.3 cm, no finger touching a block). Terminated as a failure
 when a block falls off the table. Truncated after 2400 steps (120 s).
 
 ## Arguments
-`arrangement` ("row", "stack", or None for either by seed), `reward_type`; and
+`arrangement` ("row", "stack", or None for either by seed), `reward_type`,
+`block_guidance` (False; the features above, all of them in goal mode's
+`observation`: none depends on the goal's points, the target's yaw being no
+part of them); and
 RhinoEnv's arguments, with `workcell="pick"` as the default. The workcell
 must have a feeder pointing along the radial line from the base (within 1
 degree): a five-axis arm can point its tool along the chute floor's normal
@@ -90,6 +98,10 @@ grader see), `view` (PickView: features and goal points), `env` (PickEnv).
 * v0 (unreleased): the goal learning setup (`RhinoGym/PickGoal-v0`) shows its goal points in
   decimetres (`goal_unit=10.0`) instead of over the arm's reach; rewards and
   success unchanged.
+* v0 (unreleased): `block_guidance` added, and on in `RhinoGym/PickGoal-v0`: goal mode's
+  observation held neither the targets' yaws nor which block was in hand, and
+  a clone of the expert placed no block (0 of 20 seeds). Rewards and success
+  unchanged; the option's default leaves Pick-v0 as it was.
 """
 from __future__ import annotations
 

@@ -24,6 +24,7 @@ CLEAR_ABOVE = 2.0  # cm of the tool tip above the top of the highest target
 OPEN_CLOSURE = 0.3  # cm: the gripper counts as open within this of fully open
 KNOCK = 0.3  # cm a placed block may be moved (by anything but the fingers holding it)
 TOUCHING = 0.05  # cm: contact points closer than this touch
+AT_PICK = 1.0  # cm of a block's centre from the pick centre: at the pick place
 
 BlockPose = tuple[np.ndarray, np.ndarray, float]  # centre (cm), quaternion, speed (cm/s)
 
@@ -118,6 +119,19 @@ class PickJudge(Judge):
         along, across, lift = self._chute_frame @ (position - self._pick_centre)
         return bool(0.6 * f.block_size[0] < -along < f.length and abs(across) < f.block_size[1]
                     and abs(lift) < 0.5 * f.block_size[2])
+
+    def in_feeder(self, name: str) -> bool:
+        """Whether a block is still in the feeder: queued in the chute or at the pick place."""
+        centre = self._poses[name][0]
+        return self._in_chute(centre) or math.dist(centre, self._pick_centre) <= AT_PICK
+
+    def handled(self) -> int:
+        """The index of the block the work is on: the one held, else the feeder's front one
+        (the first still in it); len(blocks) when none is left."""
+        held = self.held_block()
+        if held is not None:
+            return self.blocks.index(held)
+        return next((k for k, name in enumerate(self.blocks) if self.in_feeder(name)), len(self.blocks))
 
     def observe(self, events: list) -> None:
         self._look()

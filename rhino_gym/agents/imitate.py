@@ -38,7 +38,7 @@ from rhino_gym.agents.hyperparams import AgentError
 
 SEED_STRIDE = 10_000  # training seed s records its episodes on seeds s*SEED_STRIDE + k
 SETTINGS = ("demo_episodes", "dagger_rounds", "dagger_episodes", "gradient_steps",
-            "batch_size", "learning_rate", "net_arch", "select_best")
+            "batch_size", "learning_rate", "net_arch", "select_best", "anneal")
 
 
 @dataclass
@@ -154,7 +154,10 @@ def standardiser(env_id: str, demos: Demonstrations):
 def fit(model, normalizer, demos: Demonstrations, settings: dict[str, Any],
         rng: np.random.Generator) -> float:
     """`gradient_steps` of regression (Box: the policy's mean onto the expert's action) or
-    cross-entropy (Discrete) on minibatches of `demos`; the last loss."""
+    cross-entropy (Discrete) on minibatches of `demos`; the last loss. With `anneal` the
+    learning rate falls to zero over the fit (a cosine), so the fit ends at the bottom of
+    its minibatch noise rather than anywhere in it: the round-to-round swings of a
+    constant rate are that noise."""
     import torch
 
     policy = model.policy
@@ -165,7 +168,11 @@ def fit(model, normalizer, demos: Demonstrations, settings: dict[str, Any],
     discrete = isinstance(model.action_space, gymnasium.spaces.Discrete)
     loss_value = float("nan")
     policy.set_training_mode(True)
-    for _ in range(settings["gradient_steps"]):
+    steps = settings["gradient_steps"]
+    for step in range(steps):
+        if settings.get("anneal"):  # cosine from learning_rate to 0 over each fit
+            for group in optimizer.param_groups:
+                group["lr"] = settings["learning_rate"] * 0.5 * (1 + np.cos(np.pi * step / steps))
         index = rng.integers(0, len(demos), size=min(settings["batch_size"], len(demos)))
         observations, actions = demos.take(index)
         observations, _ = policy.obs_to_tensor(normalizer.normalize_obs(observations))

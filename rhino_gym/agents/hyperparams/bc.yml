@@ -16,6 +16,7 @@ defaults:
   learning_rate: !!float 1e-3
   net_arch: [256, 256]
   select_best: true
+  anneal: false
 
 # Rate's paths differ every seed (lines and circles at any pose) and its episodes are short
 # (12 to 75 steps): the defaults (about 3,000 labels) cloned a policy that strayed past the
