@@ -39,6 +39,22 @@ def test_an_expert_solves_its_setup_on_20_seeds(make_env, env_id):
     assert not failed, f"{env_id}'s expert failed seeds {failed}"
 
 
+@pytest.mark.parametrize("env_id", list(EXPERTS))
+def test_an_expert_answers_in_states_a_learner_reaches(make_env, env_id):
+    """DAgger asks the expert wherever the learner goes: random actions for 40 steps, the
+    expert asked at each, its answer always in the action space."""
+    env, expert = make_env(env_id), expert_for(env_id)
+    env.action_space.seed(4)
+    observation, _ = env.reset(seed=4)
+    expert.reset()
+    for _ in range(40):
+        assert env.action_space.contains(expert(observation, env))
+        observation, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            observation, _ = env.reset(seed=5)
+            expert.reset()
+
+
 def test_an_expert_is_deterministic(make_env):
     env_id = "RhinoGym/ReachGoal-v0"
     first = episode(make_env(env_id), expert_for(env_id), seed=3)[1]

@@ -79,6 +79,8 @@ class PickExpert(Expert):
         held = judge.held_block()
         if held is not None and closure >= grip - HELD_LOW:
             k = judge.blocks.index(held)
+            if k >= len(judge.targets):  # a block no target wants (a learner took it): let go
+                return tool_down_action(env, tip.copy(), None, -1.0)
             if along < NU - NEAR and off < CORRIDOR:  # back out of the chute along the normal
                 target = pick_point + min(NU, along + CARROT) * normal
                 action = tool_down_action(env, target, pick_yaw, 0.0, math.pi, pick_pitch)
