@@ -65,6 +65,8 @@ def table(rows: list[dict]) -> str:
         demos = sorted({r["demo_episodes"] for r in group})
         method = (f"BC ({'/'.join(map(str, demos))} demos) + "
                   f"{'/'.join(map(str, rounds))} DAgger rounds")
+        if any((r.get("settings") or {}).get("anneal") for r in group):
+            method += ", rate annealed"
         steps = "/".join(f"{r['labelled_steps']:,}" for r in group)
         wall = statistics.mean(r["wall_seconds"] for r in group) / 60
         each = ", ".join(f"{rate:.0%}" for rate in rates)

@@ -61,11 +61,14 @@ RhinoGym/VPickGoal-v0:
 
 # ThreadGoal-v0 with route_guidance and the state-driven expert: the defaults and Rate's
 # recipe gave 0%; 600 demonstrations, 6 rounds of 100 and a 512x512 network fitted 10,000
-# steps a round: 40% (the rounds' policies 2, 1, 31, 0, 0, 39 and 13 of 100 on training
-# seeds: one fit undoes the one before; under the 80% target).
+# steps a round at a constant rate: 40% (the rounds' policies 2, 1, 31, 0, 0, 39 and 13 of
+# 100 on training seeds: each fit stopped anywhere in its minibatch noise, and the tip
+# wandered 0.3-0.7 cm at an opening's mouth, which leaves 0.6). The rate annealed to 0
+# within each fit and 8 rounds: 85% (the rounds' policies 7, 10, 60, 73, 85, 88, 92, 87, 95).
 RhinoGym/ThreadGoal-v0:
   demo_episodes: 600
-  dagger_rounds: 6
+  dagger_rounds: 8
   dagger_episodes: 100
   gradient_steps: 10000
   net_arch: [512, 512]
+  anneal: true
