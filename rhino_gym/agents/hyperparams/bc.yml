@@ -72,3 +72,19 @@ RhinoGym/ThreadGoal-v0:
   gradient_steps: 10000
   net_arch: [512, 512]
   anneal: true
+
+# PickGoal-v0 with block_guidance and the state-driven expert (its first, a phase machine,
+# gave 0% with the defaults): 400 demonstrations, 5 rounds of 80, a 512x512 network fitted
+# 8,000 steps a round, the rate annealed: still 0% (every round's policy 0 of 80 training
+# seeds). The clone reaches the pick point and grips, but as it backs out and turns the tool
+# from the chute's pitch to straight down, at full pitch and roll rates, the block shifts
+# in the fingers, the two-finger contact the expert reads as "held" flickers off for a
+# step, and the expert's label there is "open": the block is dropped. Next to try: "held"
+# read from the block between the fingers (VPick's), the turn made gently.
+RhinoGym/PickGoal-v0:
+  demo_episodes: 400
+  dagger_rounds: 5
+  dagger_episodes: 80
+  gradient_steps: 8000
+  net_arch: [512, 512]
+  anneal: true
