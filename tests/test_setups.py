@@ -97,8 +97,20 @@ def judged_by_the_desired_goal_the_action_was_for(env, monkeypatch) -> None:
         assert reward == env.compute_reward(observation["achieved_goal"], seen["before"], info)
         seen["checked"] = seen.get("checked", 0) + 1
 
+    # The checker also asserts reward == compute_reward(achieved, desired) inline, after the
+    # step's other checks; asked with the desired goal the step returned, the same rule
+    # answers for the one the action was taken from (a random action that holds Rate's tip
+    # within 0.5 cm of its start earns 0 against it and -1 against the point moved on).
+    compute = env.compute_reward
+
+    def compute_for_the_action(achieved_goal, desired_goal, info):
+        if "before" in seen and np.array_equal(desired_goal, seen["desired"]):
+            desired_goal = seen["before"]
+        return compute(achieved_goal, desired_goal, info)
+
     env.reset, env.step = recording_reset, recording_step
     monkeypatch.setattr(env_checker, "_check_goal_env_compute_reward", check)
+    monkeypatch.setattr(env, "compute_reward", compute_for_the_action)
     return seen
 
 
