@@ -122,7 +122,8 @@ def test_the_thread_expert_threads_each_opening_in_order_touching_nothing(make_e
 
 
 @pytest.mark.parametrize("env_id", ["RhinoGym/VPickGoal-v0", "RhinoGym/ThreadGoal-v0",
-                                    "RhinoGym/HomeCounts-v0", "RhinoGym/PickGoal-v0"])
+                                    "RhinoGym/HomeCounts-v0",
+                                    pytest.param("RhinoGym/PickGoal-v0", marks=pytest.mark.slow)])
 def test_an_expert_keeps_no_memory_so_a_dagger_labeller_can_trust_it(make_env, env_id):
     """The action is a function of the state now: a fresh expert asked at any step of an
     episode answers as the one that drove it there (a phase kept in the expert would not)."""
