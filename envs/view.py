@@ -9,6 +9,8 @@ the judge's Rig; it changes nothing the judge decides.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from gymnasium import spaces
 
@@ -80,3 +82,12 @@ class AgentView:
         computed once."""
         return 0.0
 
+
+def closing_turn(wanted: float, closing: np.ndarray, size) -> np.ndarray:
+    """(cos k d, sin k d): d the turn (rad) from the fingers' closing line (`closing`, the
+    tool's y axis in the world) to the yaw `wanted`, k a block of `size`'s symmetry order in
+    the table's plane (4 square, else 2), so every yaw that grips it the same way reads the
+    same and no turn reads (1, 0)."""
+    order = 4 if abs(size[0] - size[1]) < 1e-6 else 2
+    turn = order * (wanted - math.atan2(closing[1], closing[0]))
+    return np.array([math.cos(turn), math.sin(turn)])

@@ -8,7 +8,7 @@ from gymnasium import spaces
 
 from rhino_gym.envs.goal import REWARD_TYPES, length_scale
 from rhino_gym.envs.pick.judge import PickJudge
-from rhino_gym.envs.view import AgentView
+from rhino_gym.envs.view import AgentView, closing_turn
 
 BASE_FEATURES = 22
 GUIDANCE_FEATURES = 4 + 3 + 2  # which block (one-hot, or none), its offset from the tip, the turn
@@ -40,29 +40,25 @@ class PickView(AgentView):
         judge = self.judge
         targets = [[x, y, z, math.radians(yaw)] for x, y, z, yaw in judge.targets]
         held = 1.0 if judge.held_block() else 0.0
-        tip = self.rig.world.tool_pose()[:3, 3]
-        parts = [judge.feeder.pick_centre, np.ravel(targets), judge.filled(), tip, [held]]
+        pose = self.rig.world.tool_pose()
+        parts = [judge.feeder.pick_centre, np.ravel(targets), judge.filled(), pose[:3, 3], [held]]
         if self.block_guidance:
-            parts += self.guidance(tip)
+            parts += self.guidance(pose)
         return np.clip(np.concatenate(parts), -200.0, 200.0).astype(np.float32)
 
-    def guidance(self, tip: np.ndarray) -> list[np.ndarray]:
+    def guidance(self, pose: np.ndarray) -> list[np.ndarray]:
         """[one-hot of the block the work is on (the last: none left), its centre minus the
-        tip (cm), (cos k d, sin k d)]: d the turn from the fingers' closing line to the one its
-        target wants (across the block's y axis at the target's yaw), k the block's symmetry
-        order (4 for a cube), so every grip that places it the same way reads the same."""
+        tip (cm), closing_turn of the fingers to the line its target wants (across the
+        block's y axis at the target's yaw)], from the tool pose (4x4, cm)."""
         judge = self.judge
         k = judge.handled()
         which = np.zeros(4)
         which[min(k, 3)] = 1.0
         if k >= min(len(judge.blocks), len(judge.targets)):
             return [which, np.zeros(3), np.array([1.0, 0.0])]
-        sx, sy, _ = judge.feeder.block_size
-        order = 4 if abs(sx - sy) < 1e-6 else 2
-        closing = self.rig.world.tool_pose()[:3, 1]
         wanted = math.radians(judge.targets[k][3]) + math.pi / 2
-        turn = order * (wanted - math.atan2(closing[1], closing[0]))
-        return [which, judge.centre(judge.blocks[k]) - tip, np.array([math.cos(turn), math.sin(turn)])]
+        return [which, judge.centre(judge.blocks[k]) - pose[:3, 3],
+                closing_turn(wanted, pose[:3, 1], judge.feeder.block_size)]
 
     def feature_scale(self) -> np.ndarray:
         """cm over the arm's reach; the yaws (rad) over pi; the flags and the turn as they are."""

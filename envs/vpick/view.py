@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rhino_gym.envs.goal import REWARD_TYPES, length_scale
-from rhino_gym.envs.view import AgentView
+from rhino_gym.envs.view import AgentView, closing_turn
 from rhino_gym.envs.vpick.judge import VPickJudge, block_yaw
 from rhino_gym.envs.vpick.workcell import PICKABLE
 
@@ -49,16 +49,11 @@ class VPickView(AgentView):
         return np.clip(np.concatenate(parts), -200.0, 200.0).astype(np.float32)
 
     def grip_misalignment(self) -> np.ndarray:
-        """(cos k d, sin k d): d the turn from the fingers' closing line to the named block's
-        narrow side (its y axis, which the fingers must close along), k the block's symmetry
-        order in the table's plane (2 for the bar, 4 for a square block), so every yaw that
-        grips the same way reads the same and 0 turn reads (1, 0)."""
+        """(cos k d, sin k d) of the turn from the fingers' closing line to the named block's
+        narrow side (its y axis, which the fingers must close along): envs.view.closing_turn."""
         state = self.judge.named_state()
-        closing = self.rig.world.tool_pose()[:3, 1]
-        sx, sy, _ = state.size
-        order = 4 if abs(sx - sy) < 1e-6 else 2
-        turn = order * (block_yaw(state.orientation) + math.pi / 2 - math.atan2(closing[1], closing[0]))
-        return np.array([math.cos(turn), math.sin(turn)])
+        return closing_turn(block_yaw(state.orientation) + math.pi / 2,
+                            self.rig.world.tool_pose()[:3, 1], state.size)
 
     def feature_scale(self) -> np.ndarray:
         """The one-hot and the misalignment as they are; lengths over the arm's reach."""

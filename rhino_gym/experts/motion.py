@@ -30,6 +30,12 @@ def joint_angles(env: gymnasium.Env) -> np.ndarray:
     return counts_to_joint(np.array([counts[CHANNELS.index(m.channel)] for m in robot.motors]), robot)
 
 
+def tool_pitch(env: gymnasium.Env) -> float:
+    """rad: the tool's pitch q2 + q3 + q4 from the encoders (0: pointing straight down)."""
+    q = joint_angles(env)
+    return float(q[1] + q[2] + q[3])
+
+
 def closing_yaw(env: gymnasium.Env) -> float:
     """rad: the direction the fingers close along (the tool's y axis) in the table's plane."""
     axis = env.unwrapped.rig.world.tool_pose()[:3, 1]
@@ -58,10 +64,9 @@ def tool_down_action(env: gymnasium.Env, target: np.ndarray, yaw: float | None,
     unwrapped = env.unwrapped
     gain = STEP_FRACTION / unwrapped.control_period
     tip = unwrapped.rig.world.tool_pose()[:3, 3]
-    q = joint_angles(env)
     full = np.zeros(len(TOOL_AXES))
     full[:3] = gain * (np.asarray(target, float) - tip) / TOOL_SPEED
-    full[3] = gain * (pitch - float(q[1] + q[2] + q[3])) / APPROACH_RATE
+    full[3] = gain * (pitch - tool_pitch(env)) / APPROACH_RATE
     if yaw is not None:
         full[4] = -gain * wrap(yaw - closing_yaw(env), symmetry) / APPROACH_RATE
     full[5] = gripper

@@ -32,7 +32,7 @@ import numpy as np
 
 from rhino_gym.controller import CHANNELS
 from rhino_gym.experts.base import Expert
-from rhino_gym.experts.motion import closing_yaw, pitch_for, tool_down_action, wrap
+from rhino_gym.experts.motion import closing_yaw, pitch_for, tool_down_action, tool_pitch, wrap
 from rhino_gym.experts.vpick import FUNNEL, arc_step
 
 GRIP_DEPTH = 0.65  # cm: the tool tip below the block's centre when gripping
@@ -40,7 +40,6 @@ NU = 4.0  # cm from the pick point back along the approach: the lift-off point
 SAFE_ABOVE = 4.0  # cm over the top of the highest target while crossing
 PLACE_LIFT = 0.2  # cm: the block's centre over its target's when let go
 NEAR = 0.25  # cm: a point reached
-NEAR_YAW = math.radians(2.0)  # the closing line at its yaw
 CARROT = 1.5  # cm along a corridor leg ahead of the tip's foot on it
 ON_LINE = 0.8  # cm off the corridor's line: going in (wider: brought back to the line first)
 ON_PITCH = 0.1  # rad of the tool's pitch from the pick pitch, going in
@@ -69,7 +68,7 @@ class PickExpert(Expert):
         square = abs(f.block_size[0] - f.block_size[1]) < 1e-6
         symmetry = math.pi / 2 if square else math.pi
         tip = world.tool_pose()[:3, 3]
-        pitch_now = _pitch(env)
+        pitch_now = tool_pitch(env)
         closure = world.finger_closure()
         grip = unwrapped.robot.gripper.open_half_gap - f.block_size[1] / 2
         top = max(t[2] for t in judge.targets) + f.block_size[2] / 2
@@ -139,13 +138,6 @@ class PickExpert(Expert):
         across = place if to_goal <= 3.0 else arc_step(tip, place)
         target = np.array([*(tip[:2] + share * (across - tip[:2])), height])
         return tool_down_action(env, target, place_yaw, 0.0, symmetry)
-
-
-def _pitch(env: gymnasium.Env) -> float:
-    from rhino_gym.experts.motion import joint_angles
-
-    q = joint_angles(env)
-    return float(q[1] + q[2] + q[3])
 
 
 def _with_gripper(env: gymnasium.Env, action: np.ndarray, gripper: float) -> np.ndarray:
